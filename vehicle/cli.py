@@ -1,7 +1,15 @@
 """``skidpad`` command line.
 
+    skidpad                      (the main job: skidpad study default)
+    skidpad study [CAMPAIGN|STUDY] [--out DIR] [--tires fmu|table] [--fmu PATH] [--no-plots]
     skidpad run STUDY.toml [--out DIR] [--tires fmu|table] [--fmu PATH] [--no-plots]
     skidpad list
+
+``study`` runs a campaign (``scenarios/campaigns/NAME.toml``; default ``default``: the
+thesis's truck dual vs WBS at three weight splits and the tractor-semitrailer) or a single
+study, every case simulated *and* linearised (:mod:`vehicle.handling`), into ``DIR``
+(default ``results/<campaign name>``): ``summary.json``, ``summary.md``, the figures of
+:mod:`vehicle.report_default` and, per study, the cases' CSV files and plots.
 
 ``run`` simulates every case of a study (a path or a bundled study name) with a progress bar
 and writes ``DIR/summary.json``, ``DIR/summary.md``, CSV time histories and PNG plots
@@ -58,31 +66,71 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study(args: argparse.Namespace) -> int:
+    from vehicle import report, report_default
+    from vehicle.campaign import load_campaign, run_campaign, tire_curves, total_simulated_s
+    from vehicle.handling import CaseAnalysis
+    from vehicle.skidpad import TireCache
+
+    campaign = load_campaign(args.campaign)
+    out = args.out if args.out is not None else Path("results") / campaign.name
+
+    def write_case(a: CaseAnalysis) -> None:
+        report.write_case_files(out / a.result.study.name, a.result, plots=not args.no_plots)
+
+    with TireCache(args.tires, args.fmu) as tires, \
+            tqdm(total=total_simulated_s(campaign), desc=campaign.name, disable=args.quiet,
+                 leave=False, bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} simulated s "
+                                         "[{elapsed}<{remaining}]") as bar:
+        analyses = run_campaign(campaign, tires, progress=bar.update, on_case=write_case)
+    entries = [a.entry for a in analyses]
+    report_default.write_default_report(out, entries, tire_curves(analyses),
+                                        title=f"Campaign `{campaign.name}`",
+                                        description=campaign.description,
+                                        plots=not args.no_plots)
+    if not args.quiet:
+        print(report_default.terminal_summary(entries))
+        print(f"results in {out}")
+    return 0
+
+
+def _common_options(p: argparse.ArgumentParser, out_default: str) -> None:
+    p.add_argument("--out", type=Path, default=None,
+                   help=f"output folder (default: {out_default})")
+    p.add_argument("--tires", choices=("fmu", "table"), default="fmu",
+                   help="tire forces from the FMU (default) or the in-process table")
+    p.add_argument("--fmu", type=Path, default=None,
+                   help="tire FMU to use (default: dist/BrushTire.fmu, built if missing)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or table")
+
+
 def _list(args: argparse.Namespace) -> int:
+    from vehicle.campaign import CAMPAIGN_DIR
     from vehicle.params import list_vehicles
     from vehicle.skidpad import STUDY_DIR
 
+    print("campaigns: " + ", ".join(sorted(p.stem for p in CAMPAIGN_DIR.glob("*.toml"))))
     print("studies: " + ", ".join(sorted(p.stem for p in STUDY_DIR.glob("*.toml"))))
     print("vehicles: " + ", ".join(list_vehicles()))
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser (subcommands ``run`` and ``list``)."""
+    """The argument parser (subcommands ``study``, ``run`` and ``list``)."""
     parser = argparse.ArgumentParser(
         prog="skidpad", description="Nonlinear skid-pad simulation of trucks, "
         "tractor-semitrailers and cars with brush-tire FMUs.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    run = sub.add_parser("run", help="run a study file")
+    study = sub.add_parser("study", help="simulate and linearise a campaign or study, with "
+                           "the linear-vs-nonlinear report (no COMMAND: the default campaign)")
+    study.add_argument("campaign", nargs="?", default="default",
+                       help="campaign name or file, or a study (default: default)")
+    _common_options(study, "results/<campaign name>")
+    study.set_defaults(func=_study)
+    run = sub.add_parser("run", help="run a study file (nonlinear skid pad only)")
     run.add_argument("study", help="study TOML file or bundled study name")
-    run.add_argument("--out", type=Path, default=None,
-                     help="output folder (default: results/<study name>)")
-    run.add_argument("--tires", choices=("fmu", "table"), default="fmu",
-                     help="tire forces from the FMU (default) or the in-process table")
-    run.add_argument("--fmu", type=Path, default=None,
-                     help="tire FMU to use (default: dist/BrushTire.fmu, built if missing)")
-    run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    run.add_argument("--quiet", action="store_true", help="no progress bar or table")
+    _common_options(run, "results/<study name>")
     run.set_defaults(func=_run)
     lst = sub.add_parser("list", help="list the bundled studies and vehicles")
     lst.set_defaults(func=_list)
@@ -92,8 +140,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``skidpad`` console script."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(argv or ["study", "default"])
+    if args.command is None:  # options only, e.g. `skidpad --help` is handled by argparse
         parser.print_help()
         return EXIT_ERROR
     from fmu_tire.params import ParameterError

@@ -22,13 +22,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import ModuleType
 from typing import Any
 
 import control
 import numpy as np
 
-from vehicle.models import single_track
+from vehicle.models import single_track, tractor_semitrailer
 from vehicle.models.single_track import SingleTrackParams
+from vehicle.models.tractor_semitrailer import TractorSemitrailerParams
 
 #: States of the lateral single-track system at constant forward speed.
 LATERAL_STATES = ("v_y", "yaw_rate")
@@ -118,100 +120,288 @@ def bicycle_from_model(vp: SingleTrackParams, cornering_stiffness: Sequence[floa
 
 
 # ------------------------------------------------------------- python-control wrapper
+#: Lateral states of the tractor-semitrailer at constant forward speed.
+ARTICULATED_STATES = LATERAL_STATES + ("articulation", "articulation_rate")
+ARTICULATED_OUTPUTS = LATERAL_OUTPUTS + ("articulation",)
+#: Trial traction force for eliminating the forward-speed equation [N] (exact: linear in it).
+_TRIAL_FORCE = 1000.0
+
+
+def _model_of(vp: Any) -> ModuleType:
+    return tractor_semitrailer if isinstance(vp, TractorSemitrailerParams) else single_track
+
+
+class _ConstantSpeed:
+    """The full nonlinear model with its forward speed held by the traction force.
+
+    The traction force enters the equations of motion linearly and the tires run at
+    kappa = 0, so two evaluations (traction 0 and ``_TRIAL_FORCE``) give the force that makes
+    dv_x/dt = 0 exactly; the lateral derivatives and outputs are then combined the same way.
+    For the rigid vehicle the forward equation is decoupled and one evaluation suffices.
+    """
+
+    def __init__(self, vp: Any, tires: Any, speed: float) -> None:
+        self.model = _model_of(vp)
+        self.params = {"vehicle": vp, "tires": tires}
+        self.speed = float(speed)
+        self.articulated = self.model is tractor_semitrailer
+        names = self.model.STATES
+        self.i_lat = [names.index(n) for n in
+                      (ARTICULATED_STATES if self.articulated else LATERAL_STATES)]
+        self.i_vx = names.index("v_x")
+
+    def full_state(self, x: np.ndarray) -> list[float]:
+        full = [0.0] * len(self.model.STATES)
+        full[self.i_vx] = self.speed
+        for i, v in zip(self.i_lat, x, strict=True):
+            full[i] = float(v)
+        return full
+
+    def __call__(self, x: np.ndarray, steer: float) -> tuple[np.ndarray, np.ndarray]:
+        """Lateral state derivative and full output vector at constant forward speed."""
+        full = self.full_state(x)
+        dx0, y0 = self.model.evaluate(0.0, full, [steer, 0.0], self.params)
+        dx, y = np.asarray(dx0), np.asarray(y0)
+        if self.articulated:
+            dx1, y1 = self.model.evaluate(0.0, full, [steer, _TRIAL_FORCE], self.params)
+            dx1, y1 = np.asarray(dx1), np.asarray(y1)
+            slope = (dx1[self.i_vx] - dx[self.i_vx]) / _TRIAL_FORCE
+            w = -dx[self.i_vx] / slope / _TRIAL_FORCE  # weight of the trial evaluation
+            dx, y = dx + w * (dx1 - dx), y + w * (y1 - y)
+        return dx[self.i_lat], y
+
+    def outputs(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """yaw_rate, sideslip, ay (and articulation)."""
+        out = [float(x[1]), y[2], y[0]]
+        if self.articulated:
+            out.append(float(x[2]))
+        return np.array(out)
+
+
 def _lateral_update(t: float, x: np.ndarray, u: np.ndarray, params: Mapping[str, Any]
                     ) -> np.ndarray:
-    full = single_track.State(0.0, 0.0, 0.0, params["speed"], float(x[0]), float(x[1]))
-    dx, _ = single_track.evaluate(t, list(full), [float(u[0]), 0.0], params)
-    return np.array([dx[4], dx[5]])
+    return params["system"](x, float(u[0]))[0]
 
 
 def _lateral_output(t: float, x: np.ndarray, u: np.ndarray, params: Mapping[str, Any]
                     ) -> np.ndarray:
-    full = single_track.State(0.0, 0.0, 0.0, params["speed"], float(x[0]), float(x[1]))
-    _, y = single_track.evaluate(t, list(full), [float(u[0]), 0.0], params)
-    return np.array([x[1], y[2], y[0]])
+    cs = params["system"]
+    return cs.outputs(x, cs(x, float(u[0]))[1])
 
 
-def lateral_system(vp: SingleTrackParams, tires: Any, speed: float
-                   ) -> control.NonlinearIOSystem:
-    """The nonlinear single-track model at constant forward speed as a python-control system.
+def lateral_system(vp: Any, tires: Any, speed: float) -> control.NonlinearIOSystem:
+    """The nonlinear vehicle model at constant forward speed as a python-control system.
 
-    States ``LATERAL_STATES`` (v_y [m/s], yaw_rate [rad/s]), input ``steer`` [rad], outputs
-    yaw_rate [rad/s], sideslip [rad], ay [m/s^2].
+    ``vp`` is a :class:`SingleTrackParams` (states ``LATERAL_STATES``: v_y [m/s], yaw_rate
+    [rad/s]) or a :class:`TractorSemitrailerParams` (``ARTICULATED_STATES``: also the
+    articulation angle [rad] and its rate [rad/s]). Input ``steer`` [rad]; outputs yaw_rate
+    [rad/s], sideslip [rad], ay [m/s^2] (and articulation [rad]). The forward speed is held
+    by the traction force (:class:`_ConstantSpeed`); the tire provider is the one the
+    nonlinear simulation uses.
     """
-    params = {"vehicle": vp, "tires": tires, "speed": float(speed)}
-    return control.nlsys(_lateral_update, _lateral_output, states=LATERAL_STATES,
-                         inputs=LATERAL_INPUTS, outputs=LATERAL_OUTPUTS, params=params,
+    cs = _ConstantSpeed(vp, tires, speed)
+    states = ARTICULATED_STATES if cs.articulated else LATERAL_STATES
+    outputs = ARTICULATED_OUTPUTS if cs.articulated else LATERAL_OUTPUTS
+    return control.nlsys(_lateral_update, _lateral_output, states=states,
+                         inputs=LATERAL_INPUTS, outputs=outputs, params={"system": cs},
                          name=f"{vp.name}_at_{speed * 1000:.0f}mmps")
 
 
 @dataclass(frozen=True)
 class LinearPoint:
-    """A linearisation: operating point and the gains and modes there."""
+    """A linearisation: operating point and the gains and modes there.
+
+    States as :func:`lateral_system` (2 for a rigid vehicle, 4 for a tractor-semitrailer);
+    outputs yaw_rate, sideslip, ay (and articulation).
+    """
 
     speed: float                  #: forward speed [m/s]
     steer: float                  #: operating-point steer [rad]
-    state: tuple[float, float]    #: (v_y [m/s], yaw_rate [rad/s])
+    state: tuple[float, ...]      #: (v_y [m/s], yaw_rate [rad/s], articulation [rad], rate)
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
 
     @property
+    def articulated(self) -> bool:
+        return len(self.state) == len(ARTICULATED_STATES)
+
+    @property
     def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.A)
 
     def dc_gain(self) -> np.ndarray:
-        """Steady-state output per unit steer: (r/delta [1/s], beta/delta, ay/delta)."""
+        """Steady-state output per unit steer: (r/delta [1/s], beta/delta, ay/delta [m/s^2]
+        and, articulated, Gamma/delta)."""
         return (self.D - self.C @ np.linalg.solve(self.A, self.B)).ravel()
 
     @property
     def stable(self) -> bool:
         return bool(np.all(self.eigenvalues.real < 0))
 
-    def modes(self) -> list[dict[str, float]]:
-        """Natural frequency [rad/s] and damping ratio [-] of each eigenvalue."""
+    def modes(self) -> list[dict[str, Any]]:
+        """Eigenvalues with natural frequency [rad/s], damping ratio [-] and mode name.
+
+        The tractor-semitrailer's ``trailer sway`` is the mode (a complex pair, or the real
+        eigenvalue) in which the articulation moves most against the tractor's yaw: largest
+        ``|lambda Gamma| / (|r| + |lambda Gamma|)`` of the eigenvector (articulation rate
+        relative to tractor yaw rate). The other modes are ``yaw`` (body yaw / side slip).
+        """
+        lam, vec = np.linalg.eig(self.A)
+        names = ["yaw"] * len(lam)
+        if self.articulated:
+            share = np.abs(lam * vec[2]) / (np.abs(vec[1]) + np.abs(lam * vec[2]) + 1e-300)
+            sway = int(np.argmax(share))
+            for i, val in enumerate(lam):
+                if abs(val - lam[sway]) < 1e-9 * max(1.0, abs(val)) or \
+                        abs(val - np.conj(lam[sway])) < 1e-9 * max(1.0, abs(val)):
+                    names[i] = "trailer sway"
         out = []
-        for lam in self.eigenvalues:
-            wn = abs(lam)
-            out.append({"real": float(lam.real), "imag": float(lam.imag),
-                        "wn_rad_s": float(wn), "zeta": float(-lam.real / wn) if wn else 1.0})
+        for val, name in sorted(zip(lam, names, strict=True),
+                                key=lambda p: (p[1], p[0].real, p[0].imag)):
+            wn = abs(val)
+            out.append({"real": float(val.real), "imag": float(val.imag),
+                        "wn_rad_s": float(wn), "zeta": float(-val.real / wn) if wn else 1.0,
+                        "mode": name})
         return out
 
+    def mode(self, name: str) -> dict[str, Any]:
+        """The least damped eigenvalue of mode ``name`` (``yaw`` or ``trailer sway``)."""
+        modes = [m for m in self.modes() if m["mode"] == name]
+        if not modes:
+            raise ValueError(f"no {name!r} mode in this linearisation")
+        return min(modes, key=lambda m: (m["zeta"], -m["imag"]))
 
-def linearize(vp: SingleTrackParams, tires: Any, speed: float, steer: float = 0.0,
+
+def _guess(vp: Any, speed: float, steer: float) -> np.ndarray:
+    """Kinematic (no tire slip) steady turn for a steer angle: the operating-point guess."""
+    if steer == 0.0:
+        n = len(ARTICULATED_STATES) if isinstance(vp, TractorSemitrailerParams) else 2
+        return np.zeros(n)
+    r = speed * math.tan(steer) / vp.wheelbase
+    x = [-vp.rear_x * r, r]   # the rear axle moves along its wheel plane
+    if isinstance(vp, TractorSemitrailerParams):
+        radius = math.hypot(vp.rear_x, vp.wheelbase / math.tan(abs(steer)))
+        gamma = tractor_semitrailer.kinematic_articulation(vp, radius, 0.0)
+        x += [math.copysign(gamma, steer), 0.0]
+    return np.array(x)
+
+
+#: Slip-angle equivalent of the central-difference step at cornering points [rad].
+CORNERING_SLIP_STEP = 0.01
+
+
+def _central_jacobian(sys: control.NonlinearIOSystem, x0: np.ndarray, u0: float,
+                      steps: np.ndarray, u_step: float
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A, B, C, D by central differences with a step per state and for the input."""
+    def f(x: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
+        return (np.asarray(sys.dynamics(0.0, x, [u]), dtype=float),
+                np.asarray(sys.output(0.0, x, [u]), dtype=float))
+
+    cols_a, cols_c = [], []
+    for i, h in enumerate(steps):
+        e = np.zeros_like(x0)
+        e[i] = h
+        (fp, yp), (fm, ym) = f(x0 + e, u0), f(x0 - e, u0)
+        cols_a.append((fp - fm) / (2.0 * h))
+        cols_c.append((yp - ym) / (2.0 * h))
+    (fp, yp), (fm, ym) = f(x0, u0 + u_step), f(x0, u0 - u_step)
+    return (np.column_stack(cols_a), ((fp - fm) / (2.0 * u_step))[:, None],
+            np.column_stack(cols_c), ((yp - ym) / (2.0 * u_step))[:, None])
+
+
+def _cornering_steps(vp: Any, speed: float) -> np.ndarray:
+    """State steps that move the slip angles by about ``CORNERING_SLIP_STEP``."""
+    h = CORNERING_SLIP_STEP
+    lever = max(abs(a.x) for a in vp.axles)
+    steps = [h * speed, h * speed / lever]
+    if isinstance(vp, TractorSemitrailerParams):
+        steps += [h, h * speed / vp.trailer_wheelbase]
+    return np.array(steps)
+
+
+def linearize(vp: Any, tires: Any, speed: float, steer: float = 0.0,
               eps: float = 1e-6) -> LinearPoint:
     """Linearise at straight running (steer = 0) or at a steady turn with ``steer`` [rad].
 
     The operating point comes from :func:`control.find_operating_point` (steady state with the
-    given steer).
+    given steer, from the kinematic turn as the first guess).
+
+    Jacobians. At straight running :func:`control.linearize` (one-sided, ``eps``) sees the
+    table's exact slope at zero slip (its first cell carries the model's cornering stiffness),
+    so it returns the model's stiffness. Elsewhere the table is linear within each slip cell
+    and a 1e-6 step returns one cell's secant slope -- measured on the WBS truck at 60 km/h
+    and 4 deg steer, 20 % off in the yaw/side-slip coupling ``A[1, 0]`` (a small difference of
+    front and rear terms) against the direct tire model. At cornering points the Jacobian is
+    therefore a central difference over about ``CORNERING_SLIP_STEP`` (0.01 rad) of slip,
+    which spans several cells: within 1 % of the direct model there (a test checks it).
     """
     sys = lateral_system(vp, tires, speed)
-    x0 = np.zeros(2)
-    if steer != 0.0:
-        x0 = np.array([0.0, speed * steer / vp.wheelbase])   # kinematic guess
+    x0 = _guess(vp, speed, steer)
+    if steer == 0.0:
+        lin = control.linearize(sys, x0, [steer], eps=eps)
+        mats = (lin.A, lin.B, lin.C, lin.D)
+    else:
         op = control.find_operating_point(sys, x0, [steer])   # input fixed, dx = 0
         if not op.result.success:
             raise RuntimeError(f"no steady state at {speed:.2f} m/s, steer {steer:.4f} rad: "
                                f"{op.result.message}")
         x0 = np.asarray(op.states, dtype=float)
-    lin = control.linearize(sys, x0, [steer], eps=eps)
-    return LinearPoint(float(speed), float(steer), (float(x0[0]), float(x0[1])),
-                       np.asarray(lin.A), np.asarray(lin.B), np.asarray(lin.C),
-                       np.asarray(lin.D))
+        mats = _central_jacobian(sys, x0, steer, _cornering_steps(vp, speed),
+                                 CORNERING_SLIP_STEP)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in mats)
+    return LinearPoint(float(speed), float(steer), tuple(float(v) for v in x0), A, B, C, D)
 
 
-def critical_speed_from_eigenvalues(vp: SingleTrackParams, tires: Any,
-                                    v_max: float = 80.0) -> float:
+def steady_state(vp: Any, tires: Any, speed: float, steer: float) -> dict[str, float]:
+    """Nonlinear steady turn at ``speed`` [m/s] with road-wheel ``steer`` [rad]
+    (:func:`control.find_operating_point` on the nonlinear system): yaw rate [rad/s], side
+    slip [rad], ay [m/s^2] (and articulation [rad])."""
+    sys = lateral_system(vp, tires, speed)
+    op = control.find_operating_point(sys, _guess(vp, speed, steer), [steer])
+    if not op.result.success:
+        raise RuntimeError(f"no steady state at {speed:.2f} m/s, steer {steer:.4f} rad: "
+                           f"{op.result.message}")
+    return dict(zip(sys.output_labels, (float(v) for v in op.outputs), strict=True))
+
+
+def stability_factor(lp: LinearPoint, wheelbase: float) -> float:
+    """SF [s^2/m^2] from a straight-running linearisation: r/delta = V/(WB (1 + SF V^2)).
+
+    For the rigid bicycle this is eq. 5.24; for the tractor-semitrailer it is the same
+    definition with the tractor's wheelbase (its steady steer is WB/R + SF WB ay in the linear
+    range, whatever the trailer does).
+    """
+    gain = float(lp.dc_gain()[0])
+    v = lp.speed
+    return (v / (gain * wheelbase) - 1.0) / (v * v)
+
+
+def critical_speed_from_eigenvalues(vp: Any, tires: Any, v_max: float = 80.0,
+                                    mode: str | None = None) -> float:
     """Lowest forward speed [m/s] at which straight running becomes unstable (nan if none
-    below v_max): bisection on the largest real part of the linearised eigenvalues."""
+    below ``v_max``): a scan in 2.5 m/s steps, then bisection on the largest real part of the
+    linearised eigenvalues (of mode ``mode`` only, if given: ``yaw`` or ``trailer sway``)."""
     def unstable(v: float) -> bool:
-        return not linearize(vp, tires, v).stable
+        lp = linearize(vp, tires, v)
+        if mode is None:
+            return not lp.stable
+        return lp.mode(mode)["real"] >= 0.0
 
-    lo, hi = 1.0, v_max
-    if unstable(lo) or not unstable(hi):
+    lo = 1.0
+    if unstable(lo):
         return math.nan
-    for _ in range(40):
+    hi = math.nan
+    for v in np.arange(lo + 2.5, v_max + 1e-9, 2.5):
+        if unstable(float(v)):
+            hi = float(v)
+            break
+        lo = float(v)
+    if math.isnan(hi):
+        return math.nan
+    for _ in range(30):
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
     return 0.5 * (lo + hi)

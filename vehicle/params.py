@@ -472,3 +472,38 @@ def replace_group(spec: VehicleSpec, name: str, **changes: Any) -> VehicleSpec:
     return dataclasses.replace(
         spec, tractor=dataclasses.replace(spec.tractor, groups=swap(spec.tractor.groups)),
         trailer=dataclasses.replace(spec.trailer, groups=swap(spec.trailer.groups)))
+
+
+def front_share(spec: RigidVehicleSpec) -> float:
+    """Share of a rigid vehicle's weight on its steered groups [-]."""
+    return sum(g.load_share or 0.0 for g in spec.groups if g.steered)
+
+
+def with_front_share(spec: RigidVehicleSpec, share: float) -> RigidVehicleSpec:
+    """A copy of a rigid vehicle with ``share`` of its weight on the steered groups.
+
+    The steered groups keep their proportions among themselves, and so do the others (a
+    two-group truck: front ``share``, rear ``1 - share``). The centre of gravity moves with
+    the shares (``vehicle.models.single_track.build_params``); mass and geometry stay.
+    """
+    if not isinstance(spec, RigidVehicleSpec):
+        raise ScenarioError(f"vehicle {spec.name!r}: the front weight share applies to rigid "
+                            f"vehicles only (a tractor-semitrailer's loads follow from its "
+                            f"centre-of-gravity and hitch positions)")
+    if not 0.0 < share < 1.0:
+        raise ScenarioError(f"vehicle {spec.name!r}: front weight share {share!r} must lie "
+                            f"in (0, 1)")
+    steered = [g for g in spec.groups if g.steered]
+    fixed = [g for g in spec.groups if not g.steered]
+    if not steered or not fixed:
+        raise ScenarioError(f"vehicle {spec.name!r}: needs steered and unsteered groups")
+    old_front = sum(g.load_share or 0.0 for g in steered)
+    old_rear = sum(g.load_share or 0.0 for g in fixed)
+    groups = []
+    for g in spec.groups:
+        own, total, new = ((g.load_share or 0.0, old_front, share) if g.steered
+                           else (g.load_share or 0.0, old_rear, 1.0 - share))
+        part = own / total if total > 0.0 else 1.0 / (len(steered) if g.steered
+                                                       else len(fixed))
+        groups.append(dataclasses.replace(g, load_share=new * part))
+    return dataclasses.replace(spec, groups=tuple(groups))

@@ -44,14 +44,14 @@ def _column(name: str) -> tuple[str, float]:
     return f"{name}_{_UNITS[name]}", 1.0
 
 
-def _finite(value: Any) -> Any:
+def json_safe(value: Any) -> Any:
     """JSON-safe: non-finite floats become None."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
+        return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, list):
-        return [_finite(v) for v in value]
+        return [json_safe(v) for v in value]
     return value
 
 
@@ -101,7 +101,7 @@ def case_summary(result: CaseResult) -> dict[str, Any]:
     if result.articulated:
         entry["articulation_gradient_deg_per_g"] = result.metrics[
             "articulation_gradient_deg_per_g"]
-    return _finite(entry)
+    return json_safe(entry)
 
 
 def _fmt(value: Any, digits: int = 2) -> str:

@@ -639,6 +639,11 @@ class TireCache:
         self._providers[groups] = provider
         return provider, float(getattr(provider, "init_seconds", 0.0))
 
+    def provider(self, groups: tuple[TireGroup, ...]) -> TireForces:
+        """The provider of these groups as it is (no reset; set up if there is none yet)."""
+        provider = self._providers.get(groups)
+        return provider if provider is not None else self.get(groups)[0]
+
     def close(self) -> None:
         """Close every provider."""
         for p in self._providers.values():

@@ -35,12 +35,23 @@ def test_models_import_no_fmi_control_or_plotting(path: Path):
     assert imported_roots(path).isdisjoint(FORBIDDEN_IN_MODELS)
 
 
+#: Reporting modules: the only ones allowed to use matplotlib.
+REPORTING = ("report.py", "report_default.py", "report_sweep.py")
+#: Analysis modules: python-control and the tire-provider interface, no FMI or plotting.
+ANALYSIS = ("linear.py", "handling.py", "campaign.py")
+
+
 @pytest.mark.parametrize("path", sorted(VEHICLE.rglob("*.py")), ids=lambda p: p.name)
-def test_only_report_imports_matplotlib(path: Path):
+def test_only_reporting_imports_matplotlib(path: Path):
     if path.name == "report.py":
         assert "matplotlib" in imported_roots(path)
-    else:
+    elif path.name not in REPORTING:
         assert "matplotlib" not in imported_roots(path)
+
+
+@pytest.mark.parametrize("name", ANALYSIS)
+def test_analysis_is_apart_from_fmi_and_plotting(name: str):
+    assert imported_roots(VEHICLE / name).isdisjoint(("fmpy", "pythonfmu", "matplotlib"))
 
 
 @pytest.mark.parametrize("path", sorted(VEHICLE.rglob("*.py")), ids=lambda p: p.name)

@@ -99,6 +99,12 @@ def test_list_names_the_bundled_studies(capsys):
     assert "truck-rigid-skidpad" in out and "openpbs-tractor-semitrailer" in out
 
 
-def test_no_command_prints_help_and_fails(capsys):
-    assert main([]) == 2
-    assert "run" in capsys.readouterr().out
+def test_no_command_runs_the_default_campaign(monkeypatch):
+    """`skidpad` alone is `skidpad study default` (the README's main job)."""
+    import vehicle.cli as cli
+
+    seen = []
+    monkeypatch.setattr(cli, "_study", lambda args: seen.append(args) or 0)
+    assert main([]) == 0
+    assert main(["study"]) == 0
+    assert [(a.campaign, a.out, a.tires) for a in seen] == [("default", None, "fmu")] * 2

@@ -1,0 +1,113 @@
+"""The main job end to end: ``skidpad study`` on a reduced default campaign (the bundled
+studies with short speed ramps) writes every file the README names, with the summary keys of
+issue #5, and the numbers hang together."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from vehicle import report_default
+from vehicle.campaign import DEFAULT_CAMPAIGN, load_campaign
+from vehicle.cli import main
+from vehicle.skidpad import STUDY_DIR
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+#: Keys every case entry carries besides the skid-pad summary's (issue #5).
+LINEAR_KEYS = ("weight_split_front", "cornering_stiffness_N_per_rad",
+               "stability_factor_s2_per_m2", "characteristic_speed_kph", "critical_speed_kph",
+               "understeer_gradient_linear_deg_per_g", "neutral_steer_front_share",
+               "eigenvalues", "yaw_rate_gain_per_s", "sideslip_gain", "handling_linear",
+               "linear_divergence_ay_mps2", "trailer_sway")
+SKIDPAD_KEYS = ("case", "outcome", "understeer_gradient_deg_per_g", "limit_ay_mps2",
+                "steady_state")
+
+SHORTEN = {
+    "truck-rigid-skidpad": [("speed_end_kph = 110.0", "speed_end_kph = 60.0"),
+                            ("ramp_s = 150.0", "ramp_s = 20.0"),
+                            ("sample_interval_s = 2.0", "sample_interval_s = 1.0")],
+    "tractor-semitrailer-skidpad": [("speed_end_kph = 100.0", "speed_end_kph = 60.0"),
+                                    ("ramp_s = 80.0", "ramp_s = 20.0")],
+}
+
+
+def short_study(tmp: Path, name: str) -> Path:
+    text = (STUDY_DIR / f"{name}.toml").read_text(encoding="utf-8")
+    for old, new in SHORTEN[name] + [("settle_s = 5.0", "settle_s = 2.0")]:
+        assert old in text, old
+        text = text.replace(old, new)
+    path = tmp / f"{name}.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def campaign_out(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    tmp = tmp_path_factory.mktemp("campaign")
+    text = (load_campaign(DEFAULT_CAMPAIGN).path or Path()).read_text(encoding="utf-8")
+    for name in SHORTEN:
+        short_study(tmp, name)
+        text = text.replace(f'"{name}"', f'"{name}.toml"')
+    text = text.replace('name = "default"', 'name = "default-short"')
+    path = tmp / "default-short.toml"
+    path.write_text(text, encoding="utf-8")
+    out = tmp / "out"
+    assert main(["study", str(path), "--out", str(out), "--tires", "table", "--quiet"]) == 0
+    return out
+
+
+def test_writes_every_report_file(campaign_out: Path):
+    for name in report_default.REPORT_FILES:
+        path = campaign_out / name
+        assert path.is_file() and path.stat().st_size > 0, name
+    for study, cases in (("truck-rigid-skidpad", 6), ("tractor-semitrailer-skidpad", 2)):
+        assert len(list((campaign_out / study).glob("*_history.csv"))) == cases
+        assert len(list((campaign_out / study).glob("*_steady_state.csv"))) == cases
+
+
+def test_readme_names_every_report_file():
+    text = README.read_text(encoding="utf-8")
+    missing = [n for n in report_default.REPORT_FILES if n not in text]
+    assert not missing
+
+
+def test_summary_has_the_issue_keys_and_consistent_numbers(campaign_out: Path):
+    entries = json.loads((campaign_out / "summary.json").read_text(encoding="utf-8"))
+    assert len(entries) == 8
+    for e in entries:
+        for key in LINEAR_KEYS + SKIDPAD_KEYS:
+            assert key in e, (e["case"], key)
+        sf = e["stability_factor_s2_per_m2"]
+        # exactly one of the characteristic (understeer) and critical (oversteer) speeds
+        speed = e["characteristic_speed_kph"] if sf > 0 else e["critical_speed_kph"]
+        assert speed == pytest.approx(math.sqrt(1.0 / abs(sf)) * 3.6, rel=1e-9)
+        for gains in (e["yaw_rate_gain_per_s"], e["sideslip_gain"]):
+            assert {"speed_kph", "linear", "nonlinear"} <= set(gains[0])
+            low = [g for g in gains if g["nonlinear"] is not None and g["speed_kph"] <= 20]
+            assert low, e["case"]
+        # linear gain list equals r/delta = V/(WB(1 + SF V^2)) of the entry's own SF
+        wb = 5.5 if not e["articulated"] else 3.685
+        for g in e["yaw_rate_gain_per_s"][::6]:
+            v = g["speed_kph"] / 3.6
+            assert g["linear"] == pytest.approx(v / (wb * (1 + sf * v * v)), rel=1e-3)
+    rigid = {e["case"]: e for e in entries if not e["articulated"]}
+    # the load-dependent neutral-steer share does not depend on the case's own split
+    for tire in ("dual", "wbs"):
+        shares = [rigid[f"{tire}-{s}"]["neutral_steer_front_share"]
+                  for s in ("23-77", "20-80", "17-83")]
+        assert max(shares) - min(shares) < 1e-4
+    # WBS needs load further forward than duals (thesis §5.4)
+    assert rigid["wbs-20-80"]["neutral_steer_front_share"] > \
+        rigid["dual-20-80"]["neutral_steer_front_share"]
+    tractor = [e for e in entries if e["articulated"]]
+    assert all(e["trailer_sway"]["damping"] for e in tractor)
+
+
+def test_summary_md_has_the_tables(campaign_out: Path):
+    text = (campaign_out / "summary.md").read_text(encoding="utf-8")
+    for word in ("neutral", "trailer", "N/deg"):
+        assert word in text.lower() or word in text

@@ -1,0 +1,269 @@
+"""Report of the default study (vehicle/report_default.py) from synthetic case entries.
+
+The entries follow the schema of the skid-pad summary plus the linear analysis with made-up
+but plausible numbers; no simulation runs here.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from vehicle.report import json_safe
+from vehicle.report_default import (
+    ARTICULATED_FILES,
+    REPORT_FILES,
+    THESIS_GAIN_FIGURES,
+    neutral_steer_shifts,
+    terminal_summary,
+    write_default_report,
+)
+
+SPEEDS_KPH = (20.0, 40.0, 60.0, 80.0)
+#: Identifying strings and flags, kept when the numbers are blanked.
+KEEP = ("case", "label", "vehicle", "tires", "procedure", "direction", "outcome", "study",
+        "articulated", "rear_tire")
+#: Per-tire stiffness fed to the front group [N/deg]; the report shows it in N/deg and N/rad.
+C_FRONT_TIRE_N_PER_DEG = 2750.0
+
+
+def make_entry(case: str, split: float = 0.20, wbs: bool = False, articulated: bool = False,
+               sf: float = 2.345e-3, neutral: float | None = 0.200,
+               neutral_fixed: float = 0.210) -> dict[str, Any]:
+    """One schema-complete case entry; nonlinear values missing above 60 km/h."""
+    deg = 180.0 / math.pi
+    rear_tire = "truck-455-55r22.5-wbs" if wbs else "truck-11r22.5"
+    names = ("steer", "drive", "trailer") if articulated else ("front", "rear")
+    counts = (2, 4 if wbs else 8, 6 if wbs else 12) if articulated else (2, 4 if wbs else 8)
+    loads = (60e3, 110e3, 180e3) if articulated else (245e3 * split, 245e3 * (1 - split))
+    c_tire = [C_FRONT_TIRE_N_PER_DEG * deg] + [(3500.0 if wbs else 1900.0) * deg] * (
+        len(names) - 1)
+    groups = [{"name": n, "tires": k, "tire": "truck-11r22.5" if n in ("front", "steer")
+               else rear_tire, "tire_overrides": {}, "static_load_N": fz,
+               "load_per_tire_N": fz / k} for n, k, fz in zip(names, counts, loads, strict=True)]
+    per_group = {n: c * k for n, c, k in zip(names, c_tire, counts, strict=True)}
+    axle = dict(zip(("front", "rear", "trailer"), per_group.values(), strict=False))
+
+    def gains(linear: float) -> list[dict[str, Any]]:
+        return [{"speed_kph": v, "linear": linear * v / 40.0,
+                 "nonlinear": linear * v / 41.0 if v <= 60.0 else None} for v in SPEEDS_KPH]
+
+    handling = [{"ay_mps2": ay, "steer_nonlinear_deg": 3.0 + 0.2 * ay + 0.05 * ay ** 2,
+                 "steer_linear_deg": 3.0 + 0.2 * ay} for ay in (0.5, 1.0, 2.0, 3.0)]
+    entry: dict[str, Any] = {
+        "case": case, "label": case.replace("-", " "), "vehicle": "thesis-rigid-truck",
+        "tires": "table", "axle_groups": groups, "procedure": "constant_radius",
+        "direction": "left", "outcome": "completed", "radius_m": 100.0,
+        "understeer_gradient_deg_per_g": 1.23, "sideslip_gradient_deg_per_g": -0.4,
+        "limit_ay_mps2": 3.1, "fit_points": 12, "realtime_factor": 55.0,
+        "simulated_s": 155.0, "wall_s": 2.8, "tire_init_s": 0.2,
+        "steady_state": [{"time_s": 10.0, "speed_kph": 30.0, "ay_mps2": 0.69, "steer_deg": 3.2,
+                          "sideslip_deg": 0.1, "yaw_rate_dps": 4.8, "path_radius_m": 100.0,
+                          "yaw_rate_gain_per_s": 1.5, "path_error_m": 0.01}],
+        "study": "tractor-semitrailer-skidpad" if articulated else "truck-rigid-skidpad",
+        "articulated": articulated, "rear_tire": rear_tire, "weight_split_front": split,
+        "cornering_stiffness_N_per_rad": {"per_tire": dict(zip(names, c_tire, strict=True)),
+                                          "per_group": per_group, "axle_total": axle},
+        "stability_factor_s2_per_m2": sf,
+        "stability_factor_analytic_s2_per_m2": None if articulated else sf * 1.001,
+        "characteristic_speed_kph": 3.6 / math.sqrt(sf) if sf > 0 else None,
+        "critical_speed_kph": 3.6 / math.sqrt(-sf) if sf < 0 else None,
+        "critical_speed_eigen_kph": None if sf > 0 else 3.6 / math.sqrt(-sf),
+        "understeer_gradient_linear_deg_per_g": 1.20,
+        "neutral_steer_front_share": None if articulated else neutral,
+        "neutral_steer_front_share_fixed_stiffness": neutral_fixed,
+        "eigenvalues": [{"speed_kph": v, "modes": [
+            {"real": -40.0 / v, "imag": s * 30.0 / v, "wn_rad_s": 50.0 / v, "zeta": 0.8,
+             "mode": "yaw"} for s in (1.0, -1.0)]} for v in SPEEDS_KPH],
+        "yaw_rate_gain_per_s": gains(1.5), "sideslip_gain": gains(-0.3),
+        "neutral_steer_gains": None if articulated else [
+            {"speed_kph": v, "yaw_rate_gain_per_s": v / 20.0, "sideslip_gain": 0.5 - v / 100.0}
+            for v in SPEEDS_KPH],
+        "handling_linear": handling, "linear_divergence_ay_mps2": 2.0,
+        "trailer_sway": None,
+    }
+    if articulated:
+        entry["vehicle"] = "openpbs-tractor-semitrailer"
+        entry["articulation_gradient_deg_per_g"] = 2.2
+        entry["steady_state"][0]["articulation_deg"] = 1.1
+        entry["eigenvalues"][0]["modes"].append(
+            {"real": -0.9, "imag": 2.0, "wn_rad_s": 2.19, "zeta": 0.41, "mode": "trailer sway"})
+        entry["trailer_sway"] = {"critical_speed_kph": 118.5, "damping": [
+            {"speed_kph": v, "zeta": 0.5 - v / 400.0, "wn_rad_s": 2.0 + v / 100.0}
+            for v in SPEEDS_KPH]}
+    return entry
+
+
+def thesis_entries() -> list[dict[str, Any]]:
+    """Dual and WBS at the three thesis splits, and the tractor-semitrailer dual and WBS."""
+    rigid = [make_entry(f"{'wbs' if wbs else 'dual'}-{round(100 * s)}-{round(100 * (1 - s))}",
+                        split=s, wbs=wbs, sf=(1.1e-3 if wbs else 2.345e-3) * s / 0.2,
+                        neutral=0.234 if wbs else 0.200, neutral_fixed=0.25 if wbs else 0.21)
+             for s in (0.23, 0.20, 0.17) for wbs in (False, True)]
+    return rigid + [make_entry("dual", split=0.17, articulated=True, sf=-4e-4),
+                    make_entry("wbs", split=0.17, wbs=True, articulated=True, sf=-6e-4,
+                               neutral_fixed=0.25)]
+
+
+def tire_curves() -> dict[str, dict[str, Any]]:
+    alpha = [0.0, 1.0, 2.0, 4.0, 8.0]
+    return {f"rear {p}": {"preset": p, "fz_N": 24e3, "alpha_deg": alpha,
+                          "fy_N": [k * a for a in alpha], "mz_Nm": [50.0 * a for a in alpha]}
+            for p, k in (("truck-11r22.5", 1900.0), ("truck-455-55r22.5-wbs", 3500.0))}
+
+
+def blank(value: Any) -> Any:
+    """Every number of a structure replaced by None."""
+    if isinstance(value, dict):
+        return {k: blank(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [blank(v) for v in value]
+    return None if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+
+
+@pytest.fixture(scope="module")
+def full_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[Path]]:
+    out = tmp_path_factory.mktemp("default") / "report"
+    return out, write_default_report(out, thesis_entries(), tire_curves(),
+                                     description="Synthetic entries.")
+
+
+def md_row(md: str, section: str, first_cell: str) -> str:
+    """The first table line of a summary.md section that starts with ``first_cell``."""
+    text = md.split(f"### {section}", 1)[1]
+    return next(line for line in text.splitlines() if line.startswith(f"| {first_cell} |"))
+
+
+def test_full_report_writes_every_report_file(full_report):
+    out, paths = full_report
+    assert sorted(p.name for p in paths) == sorted(REPORT_FILES)
+    assert sorted(p.name for p in out.iterdir()) == sorted(REPORT_FILES)
+    assert all(p.stat().st_size > 0 for p in paths)
+
+
+def test_summary_json_round_trips_without_nan(tmp_path: Path):
+    entries = thesis_entries()
+    entries[0]["realtime_factor"] = math.nan
+    entries[1]["yaw_rate_gain_per_s"][0]["nonlinear"] = math.inf
+    write_default_report(tmp_path, entries, {}, plots=False)
+    text = (tmp_path / "summary.json").read_text(encoding="utf-8")
+    assert "NaN" not in text and "Infinity" not in text
+    loaded = json.loads(text)
+    assert loaded == json_safe(entries)
+    assert loaded[0]["realtime_factor"] is None
+    assert loaded[1]["yaw_rate_gain_per_s"][0]["nonlinear"] is None
+
+
+def test_summary_md_handling_table_carries_the_numbers(full_report):
+    md = (full_report[0] / "summary.md").read_text(encoding="utf-8")
+    row = md_row(md, "Handling", "dual-20-80").split(" | ")
+    # case, split, SF lin, SF analytic, v_char, v_crit, v_crit eig, neutral, neutral fixed C
+    assert row[1:9] == ["20:80", "2.345e-03", "2.347e-03", f"{3.6 / math.sqrt(2.345e-3):.1f}",
+                         "-", "-", "20.0", "21.0"]
+    assert "| dual | 17:83 | -4.000e-04 | - | - | 180.0 | 180.0 | - | 21.0 |" in md
+
+
+def test_summary_md_stiffness_in_n_per_deg_and_n_per_rad(full_report):
+    md = (full_report[0] / "summary.md").read_text(encoding="utf-8")
+    c_rad = C_FRONT_TIRE_N_PER_DEG * 180.0 / math.pi
+    assert (f"| wbs-17-83 | front | 2 x truck-11r22.5 | {245e3 * 0.17 / 2:.0f} | 2750.0 | "
+            f"{c_rad:.0f} | 5500.0 | {2 * c_rad:.0f} |") in md
+    assert "| wbs | 5500.0 | 14000.0 | 21000.0 |" in md  # steer, 4 x 3500, 6 x 3500 N/deg
+
+
+def test_summary_md_trailer_sway_and_gains(full_report):
+    md = (full_report[0] / "summary.md").read_text(encoding="utf-8")
+    assert "| wbs | 118.5 |" in md
+    assert "| dual | 40 | 0.400 | 2.40 |" in md
+    # rigid truck's yaw-rate gain, six cases: at 80 km/h linear only, at 40 km/h both
+    assert "| 80 | " + " | ".join(["3.000 / -"] * 6) + " |" in md
+    assert "| 40 | " + " | ".join(["1.500 / 1.463"] * 6) + " |" in md
+
+
+def test_neutral_steer_shift_is_wbs_minus_dual_in_points(full_report):
+    shifts = neutral_steer_shifts(thesis_entries())
+    rigid = [s for s in shifts if s["study"] == "truck-rigid-skidpad"]
+    assert [s["split_pct"] for s in rigid] == [23, 20, 17]
+    assert all(s["shift_points"] == pytest.approx(3.4) for s in rigid)
+    assert all(s["shift_fixed_points"] == pytest.approx(4.0) for s in rigid)
+    tractor = next(s for s in shifts if s["study"] == "tractor-semitrailer-skidpad")
+    assert tractor["shift_points"] is None
+    assert tractor["shift_fixed_points"] == pytest.approx(4.0)
+    md = (full_report[0] / "summary.md").read_text(encoding="utf-8")
+    assert "| 20:80 | dual-20-80 | wbs-20-80 | 20.0 | 23.4 | 3.40 | 21.0 | 25.0 | 4.00 |" in md
+
+
+def test_rigid_only_writes_no_articulated_files_and_names_other_splits(tmp_path: Path):
+    entries = [make_entry("dual-25-75", split=0.25), make_entry("wbs-25-75", 0.25, wbs=True)]
+    names = {p.name for p in write_default_report(tmp_path, entries, tire_curves())}
+    thesis = {n for pair in THESIS_GAIN_FIGURES.values() for n in pair}
+    assert names == (set(REPORT_FILES) - set(ARTICULATED_FILES) - thesis
+                     | {"sideslip_gain_25-75.png", "yaw_rate_gain_25-75.png"})
+    assert "Trailer sway" not in (tmp_path / "summary.md").read_text(encoding="utf-8")
+
+
+def test_articulated_only_writes_no_thesis_figures(tmp_path: Path):
+    entries = [e for e in thesis_entries() if e["articulated"]]
+    names = {p.name for p in write_default_report(tmp_path, entries, {})}
+    thesis = {n for pair in THESIS_GAIN_FIGURES.values() for n in pair}
+    assert names == set(REPORT_FILES) - thesis - {"tire_curves.png"}
+
+
+def blank_top_level(entry: dict[str, Any]) -> dict[str, Any]:
+    """Every key but the identifying ones set to None."""
+    return {k: v if k in KEEP else None for k, v in entry.items()}
+
+
+def test_missing_values_and_failed_runs_do_not_crash(tmp_path: Path):
+    full = thesis_entries()
+    # a rigid split and the tractor, once with None keys and once with None numbers
+    entries = [blank_top_level(e) for e in full[2:4] + full[6:]]
+    entries += [blank(e) for e in full[2:4] + full[6:]]
+    entries[0]["outcome"], entries[-1]["outcome"] = "spin-out", "jack-knife"
+    paths = write_default_report(tmp_path, entries, blank(tire_curves()))
+    assert {p.name for p in paths} == set(REPORT_FILES) - {
+        n for pair in THESIS_GAIN_FIGURES.values() for n in pair}
+    assert all(p.stat().st_size > 0 for p in paths)
+    md = (tmp_path / "summary.md").read_text(encoding="utf-8")
+    assert "| spin-out |" in md and "| jack-knife |" in md
+    assert "spin-out" in terminal_summary(entries)
+
+
+def test_no_plots_writes_the_summaries_only(tmp_path: Path):
+    paths = write_default_report(tmp_path, thesis_entries(), tire_curves(), title="T",
+                                 plots=False)
+    assert [p.name for p in paths] == ["summary.json", "summary.md"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.json", "summary.md"]
+    assert "(none written)" in (tmp_path / "summary.md").read_text(encoding="utf-8")
+
+
+def test_empty_study_writes_empty_summaries(tmp_path: Path):
+    paths = write_default_report(tmp_path, [], {})
+    assert [p.name for p in paths] == ["summary.json", "summary.md"]
+    assert json.loads((tmp_path / "summary.json").read_text(encoding="utf-8")) == []
+
+
+def test_terminal_summary_columns():
+    lines = terminal_summary(thesis_entries()).splitlines()
+    assert lines[0].split()[:2] == ["case", "SF"]
+    assert set(lines[1]) == {"-", " "}
+    dual = next(line for line in lines if line.startswith("dual-20-80 "))
+    assert dual.split()[1:6] == ["2.345e-03", "1.20", "1.23",
+                                 f"{3.6 / math.sqrt(2.345e-3):.1f}", "(char)"]
+    tractor = next(line for line in lines if line.startswith("dual "))
+    assert "180.0 (crit)" in tractor
+
+
+def test_report_module_imports_no_simulation_or_fmi_library():
+    code = ("import sys, vehicle.report_default; "
+            "print(sorted({m.split('.')[0] for m in sys.modules} & "
+            "{'fmpy', 'pythonfmu', 'control', 'matplotlib'}))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True)
+    assert proc.stdout.strip() == "[]"

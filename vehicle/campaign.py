@@ -1,0 +1,240 @@
+"""Campaigns: several skid-pad studies, each case simulated *and* linearised, one report.
+
+A campaign file (``scenarios/campaigns/NAME.toml``) names its studies and the settings of the
+linear analysis (:class:`vehicle.handling.AnalysisSettings`)::
+
+    [source]      reference / table / assumptions, as every scenario file
+    [campaign]    name, description, studies = ["truck-rigid-skidpad", ...]
+    [analysis]    optional: speeds_kph, eigen_speeds_kph (lists), max_speed_kph,
+                  reference_speed_kph, divergence_threshold
+
+The main job (``skidpad`` with no arguments, or ``skidpad study default``) runs
+``scenarios/campaigns/default.toml``: the thesis's rigid truck with dual and WBS rear tires at
+23:77, 20:80 and 17:83, and the tractor-semitrailer with duals vs WBS on the drive and
+trailer groups, into ``results/default``. A single study file works as a one-study campaign.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vehicle.handling import AnalysisSettings, CaseAnalysis, analyse
+from vehicle.params import (
+    SCENARIO_DIR,
+    ScenarioError,
+    Source,
+    _q,
+    check_keys,
+    check_quantity,
+    parse_fields,
+    parse_source,
+    read_toml,
+)
+from vehicle.skidpad import Study, TireCache, load_study, parse_study, study_path
+
+CAMPAIGN_DIR = SCENARIO_DIR / "campaigns"
+#: The campaign the ``skidpad`` command runs without arguments.
+DEFAULT_CAMPAIGN = "default"
+#: Slip angles of the tire-curve plot [deg].
+TIRE_CURVE_ALPHA_DEG = tuple(float(a) for a in np.linspace(0.0, 15.0, 61))
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """Studies analysed together, with the linear-analysis settings."""
+
+    name: str
+    description: str
+    path: Path | None
+    source: Source
+    studies: tuple[Study, ...]
+    settings: AnalysisSettings
+
+
+def _speed_list(value: Any, where: str, key: str) -> tuple[float, ...]:
+    f = next(f for f in dataclasses.fields(_SpeedBounds) if f.name == "speed_kph")
+    if not isinstance(value, list) or not value:
+        raise ScenarioError(f"{where}: {key} must be a non-empty list of speeds [km/h]")
+    speeds = tuple(check_quantity(f, v, where, key) for v in value)
+    if any(b <= a for a, b in zip(speeds, speeds[1:], strict=False)):
+        raise ScenarioError(f"{where}: {key} must increase strictly")
+    return speeds
+
+
+@dataclass(frozen=True, kw_only=True)
+class _SpeedBounds:
+    speed_kph: float = _q("km/h", "forward speed", 0.0, 300.0, lo_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _AnalysisFile:
+    max_speed_kph: float = _q("km/h", "upper end of the instability search", 10.0, 400.0,
+                              default=200.0)
+    reference_speed_kph: float = _q("km/h", "speed of the SF linearisation", 1.0, 300.0,
+                                    default=60.0)
+    divergence_threshold: float = _q("-", "relative steer difference at which linear and "
+                                     "nonlinear part", 0.0, 1.0, lo_open=True, default=0.10)
+
+
+def parse_campaign(data: dict[str, Any], path: Path) -> Campaign:
+    """A Campaign from a parsed campaign file (strict; ScenarioError naming file and key).
+    Studies are bundled names or paths relative to the campaign file."""
+    where = str(path)
+    check_keys(data, where, ("source", "campaign"), ("analysis",))
+    source = parse_source(data, where)
+    head = data["campaign"]
+    if not isinstance(head, dict):
+        raise ScenarioError(f"{where}: [campaign] must be a table")
+    check_keys(head, f"{where} [campaign]", ("name", "description", "studies"))
+    names = head["studies"]
+    if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
+        raise ScenarioError(f"{where} [campaign]: studies must be a non-empty list of study "
+                            f"names or files")
+    studies = []
+    for n in names:
+        p = Path(n)
+        if p.suffix == ".toml" and not p.is_absolute():
+            p = Path(path).resolve().parent / p
+        studies.append(load_study(p if p.suffix == ".toml" else n))
+    table = dict(data.get("analysis", {}))
+    if not isinstance(data.get("analysis", {}), dict):
+        raise ScenarioError(f"{where}: [analysis] must be a table")
+    awhere = f"{where} [analysis]"
+    kw: dict[str, Any] = {}
+    for key in ("speeds_kph", "eigen_speeds_kph"):
+        if key in table:
+            kw[key] = _speed_list(table.pop(key), awhere, key)
+    kw.update(parse_fields(_AnalysisFile, table, awhere))
+    return Campaign(name=str(head["name"]), description=str(head["description"]),
+                    path=Path(path), source=source, studies=tuple(studies),
+                    settings=AnalysisSettings(**kw))
+
+
+def campaign_path(name_or_path: str | Path) -> Path:
+    """A bundled campaign name (``scenarios/campaigns/NAME.toml``, any case) or a path."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        return path
+    candidate = CAMPAIGN_DIR / f"{str(name_or_path).lower()}.toml"
+    if not candidate.is_file():
+        known = ", ".join(sorted(p.stem for p in CAMPAIGN_DIR.glob("*.toml")))
+        raise ScenarioError(f"unknown campaign {str(name_or_path)!r}; bundled campaigns: "
+                            f"{known}")
+    return candidate
+
+
+def load_campaign(name_or_path: str | Path) -> Campaign:
+    """A campaign file, or a single study (file or bundled name) as a one-study campaign."""
+    try:
+        path = campaign_path(name_or_path)
+    except ScenarioError as campaign_error:
+        try:
+            study = load_study(name_or_path)
+        except ScenarioError:
+            raise campaign_error from None
+        return Campaign(study.name, study.description, study.path, study.source, (study,),
+                        AnalysisSettings())
+    data = read_toml(path)
+    if "study" in data:  # a study file given by path
+        study = parse_study(data, study_path(path))
+        return Campaign(study.name, study.description, study.path, study.source, (study,),
+                        AnalysisSettings())
+    return parse_campaign(data, path)
+
+
+def total_simulated_s(campaign: Campaign) -> float:
+    """Simulated time of all cases [s] (for the progress bar)."""
+    return sum(s.duration_s * len(s.cases) for s in campaign.studies)
+
+
+def run_campaign(campaign: Campaign, tires: TireCache,
+                 progress: Callable[[float], None] | None = None,
+                 on_case: Callable[[CaseAnalysis], None] | None = None
+                 ) -> list[CaseAnalysis]:
+    """Simulate and linearise every case of every study.
+
+    ``progress`` receives simulated seconds (the remainder of a run that ended early too);
+    ``on_case`` is called with each finished case (to write its files at once).
+    """
+    done: list[CaseAnalysis] = []
+    for study in campaign.studies:
+        for case in study.cases:
+            advanced = 0.0
+
+            def step(dt: float) -> None:
+                nonlocal advanced
+                advanced += dt
+                if progress is not None:
+                    progress(dt)
+
+            analysis = analyse(study, case, tires, campaign.settings, step)
+            if progress is not None and study.duration_s > advanced:
+                progress(study.duration_s - advanced)
+            done.append(analysis)
+            if on_case is not None:
+                on_case(analysis)
+    return done
+
+
+def tire_curves(analyses: Sequence[CaseAnalysis]) -> dict[str, dict[str, Any]]:
+    """Per-tire Fy and Mz against slip angle for the report.
+
+    One curve per tire (preset and overrides) at the mean static per-tire load of the groups
+    that use it, and, where a case has a dual rear/drive group and another case replaces it
+    with WBS tires, the dual *pair* (2 x Fy at the dual load) against one WBS tire at twice
+    that load -- thesis Fig. 5.15's comparison of what one WBS tire replaces.
+    """
+    from fmu_tire import Tire, load_tire
+
+    loads: dict[tuple[str, tuple[tuple[str, float], ...]], list[float]] = {}
+    for a in analyses:
+        for g, ax in zip(a.result.case.vehicle.groups, a.result.vehicle_params.axles,
+                         strict=True):
+            loads.setdefault((g.tire, g.tire_overrides), []).append(ax.fz_static / g.tires)
+    alpha = np.radians(TIRE_CURVE_ALPHA_DEG)
+    models: dict[tuple[str, tuple[tuple[str, float], ...]], Any] = {}
+
+    def curve(key: tuple[str, tuple[tuple[str, float], ...]], fz: float, factor: float = 1.0
+              ) -> dict[str, Any]:
+        if key not in models:
+            overrides: dict[str, Any] = dict(key[1])
+            models[key] = Tire(load_tire(key[0], **overrides))
+        _, fy, mz = models[key].forces(alpha, 0.0, fz)
+        return {"preset": key[0], "fz_N": fz * factor, "alpha_deg": list(TIRE_CURVE_ALPHA_DEG),
+                "fy_N": [float(v) * factor for v in np.atleast_1d(fy)],
+                "mz_Nm": [float(v) * factor for v in np.atleast_1d(mz)]}
+
+    out: dict[str, dict[str, Any]] = {}
+    for key, fzs in loads.items():
+        fz = float(np.mean(fzs))
+        label = key[0] + (" (" + ", ".join(f"{k}={v:g}" for k, v in key[1]) + ")"
+                          if key[1] else "")
+        out[f"{label} @ {fz / 1000:.1f} kN"] = curve(key, fz)
+    # a dual pair against the WBS tire that replaces it (first such pair of cases)
+    by_study: dict[str, list[CaseAnalysis]] = {}
+    for a in analyses:
+        by_study.setdefault(a.result.study.name, []).append(a)
+    for group in by_study.values():
+        rear = [(a, [g for g in a.result.case.vehicle.groups if not g.steered][-1])
+                for a in group if not a.result.articulated]
+        if not rear:
+            continue
+        most = max(g.tires for _, g in rear)
+        duals = [(a, g) for a, g in rear if g.tires == most]
+        wbs = [(a, g) for a, g in rear if 2 * g.tires == most]
+        if duals and wbs and duals[0][1].tire != wbs[0][1].tire:
+            (a_d, g_d), (_, g_w) = duals[len(duals) // 2], wbs[len(wbs) // 2]
+            ax = next(x for x in a_d.result.vehicle_params.axles if x.name == g_d.name)
+            fz = ax.fz_static / g_d.tires
+            out[f"dual pair 2 x {g_d.tire} @ 2 x {fz / 1000:.1f} kN"] = curve(
+                (g_d.tire, g_d.tire_overrides), fz, 2.0)
+            out[f"{g_w.tire} @ {2 * fz / 1000:.1f} kN (replaces the pair)"] = curve(
+                (g_w.tire, g_w.tire_overrides), 2.0 * fz)
+            break
+    return out

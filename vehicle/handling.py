@@ -1,0 +1,305 @@
+"""Linear against nonlinear handling of one skid-pad case: the analysis behind the main job.
+
+:func:`analyse_case` runs a case of a study (the nonlinear co-simulation of
+:mod:`vehicle.skidpad`) and linearises the *same* model with the *same* tire provider
+(:mod:`vehicle.linear`), then compares them. The result is one JSON-safe "case entry": the
+keys of the skid-pad summary (:func:`vehicle.report.case_summary`) and
+
+- ``study``, ``articulated``, ``rear_tire`` (preset of the rear / drive group),
+  ``weight_split_front`` (share of the static load on the steered groups);
+- ``cornering_stiffness_N_per_rad``: ``per_tire`` and ``per_group`` (by group name) at the
+  static loads, ``axle_total`` (``front`` = steered groups, ``rear`` = the other groups of
+  the rigid vehicle or tractor, ``trailer`` for a semitrailer);
+- ``stability_factor_s2_per_m2`` (from the linearised model: ``r/delta = V/(WB(1 + SF
+  V^2))``), ``stability_factor_analytic_s2_per_m2`` (eq. 5.24 with the stiffnesses above;
+  rigid vehicles), ``characteristic_speed_kph`` (SF > 0) or ``critical_speed_kph`` (SF < 0),
+  ``critical_speed_eigen_kph`` (lowest speed with an unstable eigenvalue, up to
+  ``max_speed_kph``), ``understeer_gradient_linear_deg_per_g`` (``SF WB g``);
+- ``neutral_steer_front_share``: the front share at which the linearised SF = 0 with the
+  tire model's load-dependent stiffness (rigid vehicles; root search moving the centre of
+  gravity), ``neutral_steer_front_share_fixed_stiffness``: ``C_f / (C_f + C_r)`` with the
+  stiffnesses at this case's loads (the thesis's Table 5.5 reading);
+- ``eigenvalues``: ``[{speed_kph, modes: [{real, imag, wn_rad_s, zeta, mode}]}]`` at
+  ``eigen_speeds_kph``;
+- ``yaw_rate_gain_per_s`` [1/s] and ``sideslip_gain`` [-]: ``[{speed_kph, linear,
+  nonlinear}]`` -- the linear steady-state gain at straight running, and the nonlinear
+  skid-pad value ``r/delta``, ``beta/delta`` at that speed on the circle (interpolated
+  between quasi-steady points; null where the skid pad has none). In the linear range the
+  two agree: on a circle ``delta = WB/R + K ay`` and ``r = V/R``, so ``r/delta =
+  V/(WB + K V^2)``, the linear gain; they part as the tires saturate;
+- ``neutral_steer_gains``: the SF = 0 bicycle with this case's rear stiffness (rigid);
+- ``handling_linear``: per quasi-steady point ``{ay_mps2, steer_nonlinear_deg,
+  steer_linear_deg}`` (magnitudes into the turn; linear = kinematic steer for the point's
+  path radius + ``K_us,lin |ay|``) and ``linear_divergence_ay_mps2``: the first ``|ay|`` at
+  which they differ by ``divergence_threshold`` (10 %) of the linear steer;
+- ``trailer_sway`` (articulated, else null): ``critical_speed_kph`` of the trailer-sway
+  mode and its ``damping`` ``[{speed_kph, zeta, wn_rad_s, oscillatory}]`` (at low speed the
+  mode is overdamped: a real root, zeta = 1 and no natural frequency).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from vehicle.linear import (
+    Bicycle,
+    LinearPoint,
+    bicycle_from_model,
+    critical_speed_from_eigenvalues,
+    linearize,
+    neutral_steer_front_share,
+    stability_factor,
+)
+from vehicle.models import single_track, tractor_semitrailer
+from vehicle.models.single_track import SingleTrackParams
+from vehicle.params import GRAVITY, RigidVehicleSpec, with_front_share
+from vehicle.skidpad import KPH, Case, CaseResult, Study, TireCache, build_model, run_case
+
+#: Slip angle of the symmetric difference for the cornering stiffness [rad].
+_STIFFNESS_STEP = 1e-5
+
+
+@dataclass(frozen=True, kw_only=True)
+class AnalysisSettings:
+    """What the linear analysis evaluates (speeds in km/h)."""
+
+    #: Speeds of the gain lists (linear and nonlinear).
+    speeds_kph: tuple[float, ...] = tuple(float(v) for v in range(5, 125, 5))
+    #: Speeds of the eigenvalue lists.
+    eigen_speeds_kph: tuple[float, ...] = (20.0, 40.0, 60.0, 80.0, 100.0, 120.0)
+    #: Upper end of the instability search [km/h].
+    max_speed_kph: float = 200.0
+    #: Speed of the straight-running linearisation for SF and K_us [km/h] (SF of a linear
+    #: model does not depend on it; a test checks that).
+    reference_speed_kph: float = 60.0
+    #: Relative steer difference at which linear and nonlinear part [-].
+    divergence_threshold: float = 0.10
+    #: Bracket of the neutral-steer front-share search [-].
+    #: (within the tables' load range of two front tires: 2.5 Fz_ref at about 0.55)
+    share_bracket: tuple[float, float] = (0.05, 0.5)
+
+
+# --------------------------------------------------------------------------------------------
+# linear quantities of one vehicle
+
+
+def cornering_stiffness(vp: Any, tires: Any) -> list[float]:
+    """Per-tire cornering stiffness [N/rad] of each axle group at its static load, from the
+    tire provider (symmetric difference over +-1e-5 rad; the table's first cell has the
+    model's exact slope)."""
+    out = []
+    for ax in vp.axles:
+        fz = ax.fz_static / ax.tires
+        plus, _ = tires.lateral(ax.group, _STIFFNESS_STEP, fz)
+        minus, _ = tires.lateral(ax.group, -_STIFFNESS_STEP, fz)
+        out.append((plus - minus) / (2.0 * _STIFFNESS_STEP))
+    return out
+
+
+def stiffness_summary(vp: Any, per_tire: Sequence[float]) -> dict[str, Any]:
+    """The ``cornering_stiffness_N_per_rad`` entry: per tire, per group, axle totals."""
+    per_group = {ax.name: c * ax.tires for ax, c in zip(vp.axles, per_tire, strict=True)}
+    trailer = {a.name for a in getattr(vp, "trailer_axles", ())}
+    totals = {"front": 0.0, "rear": 0.0}
+    if trailer:
+        totals["trailer"] = 0.0
+    for ax in vp.axles:
+        key = "trailer" if ax.name in trailer else ("front" if ax.steer_ratio else "rear")
+        totals[key] += per_group[ax.name]
+    return {"per_tire": {ax.name: c for ax, c in zip(vp.axles, per_tire, strict=True)},
+            "per_group": per_group, "axle_total": totals}
+
+
+def weight_split_front(vp: Any) -> float:
+    """Share of the total static load on the steered groups [-]."""
+    total = sum(a.fz_static for a in vp.axles)
+    return sum(a.fz_static for a in vp.axles if a.steer_ratio) / total
+
+
+def straight_sf(vp: Any, tires: Any, speed: float) -> tuple[float, LinearPoint]:
+    """Stability factor [s^2/m^2] of the linearised straight running at ``speed`` [m/s]."""
+    lp = linearize(vp, tires, speed)
+    return stability_factor(lp, vp.wheelbase), lp
+
+
+def neutral_steer_share(spec: RigidVehicleSpec, study: Study, tires: Any,
+                        settings: AnalysisSettings) -> float | None:
+    """Front load share [-] at which the linearised SF = 0, the tires' stiffness following
+    the axle loads (the centre of gravity moves; mass, inertia and tires stay). None if SF
+    does not change sign inside ``settings.share_bracket``."""
+    v = settings.reference_speed_kph * KPH
+
+    def sf(share: float) -> float:
+        _, vp = build_model(with_front_share(spec, share), study.simulation)
+        return straight_sf(vp, tires, v)[0]
+
+    lo, hi = settings.share_bracket
+    f_lo, f_hi = sf(lo), sf(hi)
+    if not (math.isfinite(f_lo) and math.isfinite(f_hi)) or f_lo * f_hi > 0.0:
+        return None
+    return float(brentq(sf, lo, hi, xtol=1e-6))
+
+
+def _interp(points: Sequence[dict[str, float]], speed_kph: float, key: str) -> float | None:
+    """A nonlinear gain at a speed from the quasi-steady points (no extrapolation)."""
+    rows = sorted((p["speed_kph"], p[key] / p["steer_deg"]) for p in points
+                  if p["steer_deg"] and math.isfinite(p[key]))
+    if len(rows) < 2 or not rows[0][0] <= speed_kph <= rows[-1][0]:
+        return None
+    s, g = zip(*rows, strict=True)
+    return float(np.interp(speed_kph, s, g))
+
+
+def divergence_ay(rows: Sequence[dict[str, float]], threshold: float) -> float | None:
+    """First |ay| [m/s^2] at which the nonlinear steer differs from the linear one by
+    ``threshold`` of the linear steer (linear interpolation between points)."""
+    prev: tuple[float, float] | None = None
+    for r in rows:
+        rel = abs(r["steer_nonlinear_deg"] - r["steer_linear_deg"]) / abs(r["steer_linear_deg"])
+        if rel >= threshold:
+            if prev is None:
+                return r["ay_mps2"]
+            ay0, rel0 = prev
+            return ay0 + (threshold - rel0) / (rel - rel0) * (r["ay_mps2"] - ay0)
+        prev = (r["ay_mps2"], rel)
+    return None
+
+
+def handling_rows(points: Sequence[dict[str, float]], vp: Any, k_us: float
+                  ) -> list[dict[str, float]]:
+    """Steer against |ay|: nonlinear points and the linear prediction at each (module doc)."""
+    rows = []
+    for p in points:
+        radius = p["path_radius_m"]
+        if not math.isfinite(radius) or radius <= abs(vp.rear_x):
+            continue
+        ay = abs(p["ay_mps2"])
+        sign = math.copysign(1.0, p["ay_mps2"])
+        kin = single_track.kinematic_turn(vp, radius, 0.0)[0]
+        rows.append({"ay_mps2": ay, "steer_nonlinear_deg": sign * p["steer_deg"],
+                     "steer_linear_deg": math.degrees(kin + k_us * ay)})
+    rows.sort(key=lambda r: r["ay_mps2"])
+    return rows
+
+
+def rear_tire(case: Case) -> str:
+    """Preset of the rear (rigid) or drive (tractor) group: the tire the study varies."""
+    unsteered = [g for g in case.vehicle.groups if not g.steered]
+    return unsteered[-1 if isinstance(case.vehicle, RigidVehicleSpec) else 0].tire
+
+
+# --------------------------------------------------------------------------------------------
+# the case entry
+
+
+def linear_entry(result: CaseResult, tires: Any, settings: AnalysisSettings,
+                 spec: RigidVehicleSpec | None = None) -> dict[str, Any]:
+    """The linear-analysis keys of a case entry (module docstring) for a finished run."""
+    vp, study = result.vehicle_params, result.study
+    articulated = result.model is tractor_semitrailer
+    per_tire = cornering_stiffness(vp, tires)
+    stiff = stiffness_summary(vp, per_tire)
+    sf, _ = straight_sf(vp, tires, settings.reference_speed_kph * KPH)
+    wb = vp.wheelbase
+    k_us = sf * wb  # rad per m/s^2
+    entry: dict[str, Any] = {
+        "study": study.name,
+        "articulated": articulated,
+        "rear_tire": rear_tire(result.case),
+        "weight_split_front": weight_split_front(vp),
+        "cornering_stiffness_N_per_rad": stiff,
+        "stability_factor_s2_per_m2": sf,
+        "characteristic_speed_kph": math.sqrt(1.0 / sf) / KPH if sf > 0 else None,
+        "critical_speed_kph": math.sqrt(-1.0 / sf) / KPH if sf < 0 else None,
+        "understeer_gradient_linear_deg_per_g": math.degrees(k_us * GRAVITY),
+    }
+    crit = critical_speed_from_eigenvalues(vp, tires, settings.max_speed_kph * KPH)
+    entry["critical_speed_eigen_kph"] = crit / KPH if math.isfinite(crit) else None
+
+    bicycle: Bicycle | None = None
+    if isinstance(vp, SingleTrackParams):
+        bicycle = bicycle_from_model(vp, [stiff["per_group"][a.name] for a in vp.axles])
+        entry["stability_factor_analytic_s2_per_m2"] = bicycle.stability_factor
+        entry["neutral_steer_front_share"] = (
+            neutral_steer_share(spec, study, tires, settings) if spec is not None else None)
+    else:
+        entry["stability_factor_analytic_s2_per_m2"] = None
+        entry["neutral_steer_front_share"] = None
+    totals = stiff["axle_total"]
+    entry["neutral_steer_front_share_fixed_stiffness"] = neutral_steer_front_share(
+        totals["front"], totals["rear"])
+
+    yaw_gain, beta_gain, neutral, damping = [], [], [], []
+    for kph in settings.speeds_kph:
+        lp = linearize(vp, tires, kph * KPH)
+        gains = lp.dc_gain()
+        yaw_gain.append({"speed_kph": kph, "linear": float(gains[0]),
+                         "nonlinear": _interp(result.points, kph, "yaw_rate_dps")})
+        beta_gain.append({"speed_kph": kph, "linear": float(gains[1]),
+                          "nonlinear": _interp(result.points, kph, "sideslip_deg")})
+        if bicycle is not None:
+            ns = dataclasses.replace(bicycle, c_front=bicycle.c_rear * bicycle.b / bicycle.a)
+            neutral.append({"speed_kph": kph,
+                            "yaw_rate_gain_per_s": float(ns.yaw_rate_gain(kph * KPH)),
+                            "sideslip_gain": float(ns.sideslip_gain(kph * KPH))})
+        if articulated:
+            sway = lp.mode("trailer sway")
+            oscillatory = sway["imag"] != 0.0
+            # an overdamped (real) sway root has no natural frequency of its own
+            damping.append({"speed_kph": kph, "zeta": sway["zeta"],
+                            "wn_rad_s": sway["wn_rad_s"] if oscillatory else None,
+                            "oscillatory": oscillatory})
+    entry["yaw_rate_gain_per_s"] = yaw_gain
+    entry["sideslip_gain"] = beta_gain
+    entry["neutral_steer_gains"] = neutral or None
+    entry["eigenvalues"] = [{"speed_kph": kph, "modes": linearize(vp, tires, kph * KPH).modes()}
+                            for kph in settings.eigen_speeds_kph]
+    rows = handling_rows(result.points, vp, k_us)
+    entry["handling_linear"] = rows
+    entry["linear_divergence_ay_mps2"] = divergence_ay(rows, settings.divergence_threshold)
+    if articulated:
+        sway_crit = critical_speed_from_eigenvalues(vp, tires, settings.max_speed_kph * KPH,
+                                                    mode="trailer sway")
+        entry["trailer_sway"] = {
+            "critical_speed_kph": sway_crit / KPH if math.isfinite(sway_crit) else None,
+            "damping": damping}
+    else:
+        entry["trailer_sway"] = None
+    return entry
+
+
+@dataclass
+class CaseAnalysis:
+    """A simulated and linearised case: the run and its JSON-safe entry."""
+
+    result: CaseResult
+    entry: dict[str, Any]
+
+
+def analyse_case(study: Study, case: Case, tires: TireCache,
+                 settings: AnalysisSettings | None = None,
+                 progress: Callable[[float], None] | None = None) -> dict[str, Any]:
+    """Run one case (nonlinear skid pad) and its linear analysis; the JSON-safe entry."""
+    return analyse(study, case, tires, settings, progress).entry
+
+
+def analyse(study: Study, case: Case, tires: TireCache,
+            settings: AnalysisSettings | None = None,
+            progress: Callable[[float], None] | None = None) -> CaseAnalysis:
+    """As :func:`analyse_case`, keeping the run (for CSV files and plots)."""
+    from vehicle import report
+
+    settings = settings or AnalysisSettings()
+    result = run_case(study, case, tires, progress=progress)
+    provider = tires.provider(case.tire_groups)
+    spec = case.vehicle if isinstance(case.vehicle, RigidVehicleSpec) else None
+    entry = report.case_summary(result)
+    entry.update(report.json_safe(linear_entry(result, provider, settings, spec)))
+    return CaseAnalysis(result, entry)

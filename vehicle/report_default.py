@@ -1,0 +1,558 @@
+"""Report of the default study: dual vs wide-base-single (WBS) tires, linear and nonlinear.
+
+Pure reporting: it takes the already computed entries (one dict per case: the keys of
+:func:`vehicle.report.case_summary` plus those of the linear analysis) and the tire curves,
+and writes files. It runs no simulation; plots go through :func:`vehicle.report._pyplot`
+(matplotlib, Agg backend, imported lazily).
+
+Files written into the output folder (:data:`REPORT_FILES`):
+
+- ``summary.json``: the entries, non-finite floats as ``null``; ``summary.md``: the tables;
+- ``fig5_18_sideslip_gain_23-77.png`` ... ``fig5_23_yaw_rate_gain_17-83.png``: thesis
+  Figures 5.18-5.23, side-slip gain beta/delta and yaw-rate gain r/delta against speed of the
+  rigid truck at each weight split, dual vs WBS vs neutral steer (linear lines, nonlinear
+  skid-pad markers); a split other than the thesis's three gives
+  ``sideslip_gain_<f>-<r>.png`` / ``yaw_rate_gain_<f>-<r>.png``;
+- ``handling_diagram_linear_vs_nonlinear.png``: steer against |ay|, nonlinear vs linear, with
+  the lateral acceleration at which they part;
+- ``gains_vs_speed_tractor_semitrailer.png`` and ``trailer_sway_damping.png`` (articulated
+  entries only, :data:`ARTICULATED_FILES`);
+- ``eigenvalues.png``: root locus of the linearised straight running against speed;
+- ``tire_curves.png``: Fy and Mz against the slip angle at the static per-tire loads.
+
+A figure is written when the entries it is about exist (rigid splits, articulated cases, any
+case, tire curves); missing values (``None``) are left out of it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import numbers
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from fmu_tire.plots import _finish as _finish_tire_axes
+from vehicle.report import _fmt, _pyplot, json_safe
+
+#: Thesis Figures 5.18-5.23 by front load share [%]: (side-slip gain, yaw-rate gain) files.
+THESIS_GAIN_FIGURES = {
+    23: ("fig5_18_sideslip_gain_23-77.png", "fig5_19_yaw_rate_gain_23-77.png"),
+    20: ("fig5_20_sideslip_gain_20-80.png", "fig5_21_yaw_rate_gain_20-80.png"),
+    17: ("fig5_22_sideslip_gain_17-83.png", "fig5_23_yaw_rate_gain_17-83.png"),
+}
+HANDLING_FIGURE = "handling_diagram_linear_vs_nonlinear.png"
+TRACTOR_GAINS_FIGURE = "gains_vs_speed_tractor_semitrailer.png"
+TRAILER_SWAY_FIGURE = "trailer_sway_damping.png"
+EIGENVALUE_FIGURE = "eigenvalues.png"
+TIRE_CURVES_FIGURE = "tire_curves.png"
+#: Files written only when there are articulated entries.
+ARTICULATED_FILES = (TRACTOR_GAINS_FIGURE, TRAILER_SWAY_FIGURE)
+#: The fixed file names of the report (the generic-split gain figures aside).
+REPORT_FILES = ("summary.json", "summary.md",
+                *(name for pair in THESIS_GAIN_FIGURES.values() for name in pair),
+                HANDLING_FIGURE, *ARTICULATED_FILES, EIGENVALUE_FIGURE, TIRE_CURVES_FIGURE)
+
+#: Neutral-steer shift dual -> WBS reported by the thesis (§5.4) [percentage points].
+THESIS_NEUTRAL_STEER_SHIFT_POINTS = 3.0
+_GAINS = {"sideslip_gain": ("side-slip gain beta/delta [-]", "side-slip gain"),
+          "yaw_rate_gain_per_s": ("yaw-rate gain r/delta [1/s]", "yaw-rate gain")}
+_MODE_MARKERS = {"yaw": "o", "trailer sway": "s"}
+
+
+# ------------------------------------------------------------------ grouping and formatting
+def _value(v: Any) -> float | None:
+    """A finite number, or None."""
+    if isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v):
+        return float(v)
+    return None
+
+
+def _points(rows: Sequence[dict[str, Any]] | None, x: str, y: str
+            ) -> tuple[list[float], list[float]]:
+    """The (x, y) pairs of ``rows`` where both are finite numbers."""
+    pairs = [(_value(r[x]), _value(r[y])) for r in rows or []]
+    kept = [(a, b) for a, b in pairs if a is not None and b is not None]
+    return [a for a, _ in kept], [b for _, b in kept]
+
+
+def _name(e: dict[str, Any]) -> str:
+    label = e["label"] or e["case"]
+    return label if e["outcome"] == "completed" else f"{label} ({e['outcome']})"
+
+
+def _is_wbs(e: dict[str, Any]) -> bool:
+    """True for the wide-base-single variant (by the rear / drive group's tire preset)."""
+    return "wbs" in str(e["rear_tire"]).lower()
+
+
+def _split_pct(e: dict[str, Any]) -> int | None:
+    """Front load share rounded to whole percent (0.01), or None."""
+    share = _value(e["weight_split_front"])
+    return None if share is None else round(100.0 * share)
+
+
+def _split_label(pct: int | None, sep: str = ":") -> str:
+    return "unknown" if pct is None else f"{pct}{sep}{100 - pct}"
+
+
+def _group(entries: Sequence[dict[str, Any]], key: Callable[[dict[str, Any]], Any]
+           ) -> dict[Any, list[dict[str, Any]]]:
+    """Entries grouped by ``key(entry)``, in order of first appearance."""
+    groups: dict[Any, list[dict[str, Any]]] = {}
+    for e in entries:
+        groups.setdefault(key(e), []).append(e)
+    return groups
+
+
+def _studies(entries: Sequence[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    return _group(entries, lambda e: str(e["study"]))
+
+
+def _rigid_splits(entries: Sequence[dict[str, Any]]) -> dict[int, list[dict[str, Any]]]:
+    """Rigid entries by front load share [%], largest first (thesis order 23, 20, 17)."""
+    groups = _group([e for e in entries if not e["articulated"]
+                     and _split_pct(e) is not None], _split_pct)
+    return dict(sorted(groups.items(), reverse=True))
+
+
+def _gain_files(pct: int) -> tuple[str, str]:
+    """(side-slip gain, yaw-rate gain) figure names of a weight split."""
+    split = _split_label(pct, "-")
+    return THESIS_GAIN_FIGURES.get(pct, (f"sideslip_gain_{split}.png",
+                                         f"yaw_rate_gain_{split}.png"))
+
+
+def _deg(c_per_rad: Any) -> float | None:
+    """Cornering stiffness N/rad -> N/deg."""
+    v = _value(c_per_rad)
+    return None if v is None else v * math.pi / 180.0
+
+
+def _sci(v: Any) -> str:
+    v = _value(v)
+    return "-" if v is None else f"{v:.3e}"
+
+
+def _pct(share: Any) -> str:
+    """A share [-] as percent."""
+    v = _value(share)
+    return _fmt(None if v is None else 100.0 * v, 1)
+
+
+def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    return (["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(r) + " |" for r in rows] + [""])
+
+
+def _speed(e: dict[str, Any]) -> str:
+    """Characteristic (understeer) or critical (oversteer) speed [km/h], which one said."""
+    for key, kind in (("characteristic_speed_kph", "char"), ("critical_speed_kph", "crit"),
+                      ("critical_speed_eigen_kph", "crit, eig")):
+        if _value(e[key]) is not None:
+            return f"{e[key]:.1f} ({kind})"
+    return "-"
+
+
+# ------------------------------------------------------------------ derived numbers
+def neutral_steer_shifts(entries: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Neutral-steer front share, dual vs WBS, per study and weight split.
+
+    Returns
+    -------
+    list of dict
+        ``study``, ``split_pct`` (front share [%] rounded), ``dual`` / ``wbs`` (case names),
+        ``dual_share`` / ``wbs_share`` (load-dependent tire model) and
+        ``dual_share_fixed`` / ``wbs_share_fixed`` (C_f/(C_f + C_r), stiffness at the static
+        loads) [-], ``shift_points`` / ``shift_fixed_points``: WBS minus dual [percentage
+        points] (None where a share is missing). Only splits with both variants.
+    """
+    rows = []
+    for study, group in _studies(entries).items():
+        for pct, cases in _group(group, _split_pct).items():
+            dual = next((e for e in cases if not _is_wbs(e)), None)
+            wbs = next((e for e in cases if _is_wbs(e)), None)
+            if dual is None or wbs is None:
+                continue
+            row: dict[str, Any] = {"study": study, "split_pct": pct,
+                                   "dual": dual["case"], "wbs": wbs["case"]}
+            for key, suffix in (("neutral_steer_front_share", ""),
+                                ("neutral_steer_front_share_fixed_stiffness", "_fixed")):
+                d, w = _value(dual[key]), _value(wbs[key])
+                row[f"dual_share{suffix}"], row[f"wbs_share{suffix}"] = d, w
+                row[f"shift{suffix}_points"] = (None if d is None or w is None
+                                                else 100.0 * (w - d))
+            rows.append(row)
+    return rows
+
+
+# ------------------------------------------------------------------ text
+def terminal_summary(entries: Sequence[dict[str, Any]]) -> str:
+    """Plain-text table: case, stability factor, understeer gradient linear vs nonlinear,
+    characteristic / critical speed, limit lateral acceleration, outcome."""
+    rows = [["case", "SF [s^2/m^2]", "K_us lin [deg/g]", "K_us nonlin [deg/g]",
+             "v_char/v_crit [km/h]", "limit ay [m/s^2]", "outcome"]]
+    for e in entries:
+        rows.append([e["case"], _sci(e["stability_factor_s2_per_m2"]),
+                     _fmt(_value(e["understeer_gradient_linear_deg_per_g"])),
+                     _fmt(_value(e["understeer_gradient_deg_per_g"])), _speed(e),
+                     _fmt(_value(e["limit_ay_mps2"])), e["outcome"]])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+             for r in rows]
+    return "\n".join([lines[0], "  ".join("-" * w for w in widths), *lines[1:]])
+
+
+def _stiffness_md(cases: Sequence[dict[str, Any]]) -> list[str]:
+    per_group, totals = [], []
+    for e in cases:
+        cs = e["cornering_stiffness_N_per_rad"] or {}
+        tire, group = cs.get("per_tire") or {}, cs.get("per_group") or {}
+        for g in e["axle_groups"] or []:
+            c_tire, c_group = tire.get(g["name"]), group.get(g["name"])
+            per_group.append([e["case"], g["name"], f"{g['tires']} x {g['tire']}",
+                              _fmt(_value(g["load_per_tire_N"]), 0),
+                              _fmt(_deg(c_tire), 1), _fmt(_value(c_tire), 0),
+                              _fmt(_deg(c_group), 1), _fmt(_value(c_group), 0)])
+        axle = cs.get("axle_total") or {}
+        totals.append([e["case"]] + [_fmt(_deg(axle.get(k)), 1)
+                                     for k in ("front", "rear", "trailer")])
+    return (["### Cornering stiffness", "",
+             "Slope of Fy(alpha) at zero slip at the static load: per tire and per axle group "
+             "(tires x per tire).", ""]
+            + _md_table(["case", "group", "tires", "Fz per tire [N]", "C per tire [N/deg]",
+                         "C per tire [N/rad]", "C group [N/deg]", "C group [N/rad]"], per_group)
+            + ["Axle totals of the linear model [N/deg] (thesis Table 5.5 gives K_f 5,500, "
+               "K_r 22,000 dual / 18,000 WBS in N/deg):", ""]
+            + _md_table(["case", "front", "rear", "trailer"], totals))
+
+
+def _handling_md(cases: Sequence[dict[str, Any]]) -> list[str]:
+    rows = [[e["case"], _split_label(_split_pct(e)), _sci(e["stability_factor_s2_per_m2"]),
+             _sci(e["stability_factor_analytic_s2_per_m2"]),
+             _fmt(_value(e["characteristic_speed_kph"]), 1),
+             _fmt(_value(e["critical_speed_kph"]), 1),
+             _fmt(_value(e["critical_speed_eigen_kph"]), 1),
+             _pct(e["neutral_steer_front_share"]),
+             _pct(e["neutral_steer_front_share_fixed_stiffness"]),
+             _fmt(_value(e["understeer_gradient_linear_deg_per_g"])),
+             _fmt(_value(e["understeer_gradient_deg_per_g"])),
+             _fmt(_value(e["limit_ay_mps2"])), _fmt(_value(e["linear_divergence_ay_mps2"])),
+             e["outcome"]] for e in cases]
+    return ["### Handling", ""] + _md_table(
+        ["case", "split f:r", "SF lin [s^2/m^2]", "SF analytic [s^2/m^2]", "v_char [km/h]",
+         "v_crit [km/h]", "v_crit eig [km/h]", "neutral share [%]",
+         "neutral share fixed C [%]", "K_us lin [deg/g]", "K_us nonlin [deg/g]",
+         "limit ay [m/s^2]", "lin/nonlin part at ay [m/s^2]", "outcome"], rows)
+
+
+def _shift_md(shifts: Sequence[dict[str, Any]]) -> list[str]:
+    if not shifts:
+        return []
+    rows = [[_split_label(s["split_pct"]), s["dual"], s["wbs"], _pct(s["dual_share"]),
+             _pct(s["wbs_share"]), _fmt(s["shift_points"]), _pct(s["dual_share_fixed"]),
+             _pct(s["wbs_share_fixed"]), _fmt(s["shift_fixed_points"])] for s in shifts]
+    return (["### Neutral steer: dual vs WBS", "",
+             "Front load share at which SF = 0; shift = WBS minus dual in percentage points "
+             f"(the thesis: about {THESIS_NEUTRAL_STEER_SHIFT_POINTS:g} points forward).", ""]
+            + _md_table(["split f:r", "dual", "WBS", "dual [%]", "WBS [%]", "shift [points]",
+                         "dual fixed C [%]", "WBS fixed C [%]", "shift fixed C [points]"],
+                        rows))
+
+
+def _sway_md(cases: Sequence[dict[str, Any]]) -> list[str]:
+    critical, damping = [], []
+    for e in cases:
+        sway = e["trailer_sway"] or {}
+        critical.append([e["case"], _fmt(_value(sway.get("critical_speed_kph")), 1)])
+        damping += [[e["case"], _fmt(_value(d["speed_kph"]), 0), _fmt(_value(d["zeta"]), 3),
+                     _fmt(_value(d["wn_rad_s"]), 2)] for d in sway.get("damping") or []]
+    return (["### Trailer sway", "",
+             "Critical speed: where the trailer-sway mode of straight running loses its "
+             "damping (- if not below the search limit).", ""]
+            + _md_table(["case", "critical speed [km/h]"], critical)
+            + _md_table(["case", "speed [km/h]", "damping ratio [-]", "wn [rad/s]"], damping))
+
+
+def _gains_md(cases: Sequence[dict[str, Any]]) -> list[str]:
+    md = ["### Gains vs speed", "", "Cells: linear / nonlinear skid pad (- where none).", ""]
+    for key, (unit, _) in _GAINS.items():
+        table: dict[float, dict[str, str]] = {}
+        for e in cases:
+            for r in e[key] or []:
+                speed = _value(r["speed_kph"])
+                if speed is not None:
+                    table.setdefault(speed, {})[e["case"]] = (
+                        f"{_fmt(_value(r['linear']), 3)} / {_fmt(_value(r['nonlinear']), 3)}")
+        if table:
+            md += [f"{unit[0].upper()}{unit[1:]}:", ""]
+            md += _md_table(["speed [km/h]"] + [e["case"] for e in cases],
+                            [[_fmt(v, 0)] + [table[v].get(e["case"], "-") for e in cases]
+                             for v in sorted(table)])
+    return md
+
+
+_HOW_TO_READ = (
+    "How to read: SF is the stability factor of the linearised model at straight running "
+    "(> 0 understeer, characteristic speed sqrt(1/SF) where the yaw-rate gain peaks; < 0 "
+    "oversteer, critical speed sqrt(-1/SF)); 'analytic' is the thesis's bicycle formula "
+    "(eq. 5.24) with the same cornering stiffnesses but without the tires' aligning moments, "
+    "which the linearised model keeps when the study does (their pneumatic trail moves each "
+    "axle's force rearward: more understeer), 'eig' the speed at which an eigenvalue "
+    "crosses into the right half-plane (none below 200 km/h: '-'). The neutral share is the "
+    "front load share at which the linearised SF = 0 (tire model with its load-dependent "
+    "stiffness, the centre of gravity moving with the share; it does not depend on the case's "
+    "own split), and with the stiffnesses fixed at this case's loads, C_f/(C_f + C_r), the "
+    "thesis's Table 5.5 reading; a load share above it understeers. With C_alpha ~ Fz^p the "
+    "load-dependent share moves as (C_f/C_r ratio)^(1/(1-p)): p = 0.75 makes a stiffness "
+    "deficit four times as costly in load share as the fixed-stiffness reading. "
+    "K_us lin / nonlin "
+    "are the understeer gradients of the linear model and of the nonlinear skid pad; 'part at "
+    "ay' is the lateral acceleration at which the steer of the two differs by 10 %. The gains "
+    "are steady-state r/delta and beta/delta at road-wheel steer delta.")
+
+
+_FIGURE_NOTES = {
+    HANDLING_FIGURE: "steer against |ay|, nonlinear skid pad vs linear model",
+    TRACTOR_GAINS_FIGURE: "tractor-semitrailer r/delta and beta/delta against speed",
+    TRAILER_SWAY_FIGURE: "trailer-sway damping ratio and natural frequency against speed",
+    EIGENVALUE_FIGURE: "eigenvalues of straight running against speed",
+    TIRE_CURVES_FIGURE: "Fy and Mz against slip angle at the static loads per tire"}
+
+
+def _figure_notes(entries: Sequence[dict[str, Any]]) -> dict[str, str]:
+    """What each figure shows, by file name."""
+    notes = dict(_FIGURE_NOTES)
+    for pct in _rigid_splits(entries):
+        for (_, title), name in zip(_GAINS.values(), _gain_files(pct), strict=True):
+            notes[name] = (f"{title} against speed, front:rear {_split_label(pct)}: dual vs "
+                           "WBS vs neutral steer")
+    return notes
+
+
+def _summary_md(title: str, description: str, entries: Sequence[dict[str, Any]],
+                figures: Sequence[Path]) -> str:
+    md = [f"# {title}", ""] + ([description, ""] if description else []) + [_HOW_TO_READ, ""]
+    shifts = neutral_steer_shifts(entries)
+    for study, cases in _studies(entries).items():
+        md += [f"## Study `{study}`", ""]
+        md += _stiffness_md(cases) + _handling_md(cases)
+        md += _shift_md([s for s in shifts if s["study"] == study])
+        articulated = [e for e in cases if e["articulated"]]
+        if articulated:
+            md += _sway_md(articulated)
+        md += _gains_md(cases)
+    notes = _figure_notes(entries)
+    md += ["## Figures", ""] + ([f"- `{p.name}`: {notes[p.name]}" for p in figures]
+                                or ["(none written)"])
+    return "\n".join(md) + "\n"
+
+
+# ------------------------------------------------------------------ plots
+def _finish_axes(ax: Any, xlabel: str, ylabel: str, title: str) -> None:
+    """Labels, grid and legend; 'no data' on an empty panel."""
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    ax.grid(True, alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="best")
+    else:
+        ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center")
+
+
+def _save(plt: Any, fig: Any, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def _gain_panel(ax: Any, cases: Sequence[dict[str, Any]], key: str, title: str,
+                neutral: Sequence[dict[str, Any]] | None = None) -> None:
+    """Gain ``key`` against speed: linear lines, nonlinear markers, neutral-steer line."""
+    for i, e in enumerate(cases):
+        x, y = _points(e[key], "speed_kph", "linear")
+        if x:
+            ax.plot(x, y, "-", color=f"C{i}", lw=1.2, label=f"{_name(e)}: linear")
+        x, y = _points(e[key], "speed_kph", "nonlinear")
+        if x:
+            ax.plot(x, y, "o", color=f"C{i}", ms=4, mfc="none", label=f"{_name(e)}: skid pad")
+    x, y = _points(neutral, "speed_kph", key)
+    if x:
+        ax.plot(x, y, "k--", lw=1.0, label="neutral steer (SF = 0)")
+    _finish_axes(ax, "speed [km/h]", _GAINS[key][0], title)
+
+
+def _plot_split_gains(plt: Any, out: Path, pct: int, cases: Sequence[dict[str, Any]]
+                      ) -> list[Path]:
+    """Thesis Figs 5.18-5.23 of one weight split: side-slip gain, then yaw-rate gain."""
+    source = next((e for e in cases if not _is_wbs(e) and e["neutral_steer_gains"]),
+                  next((e for e in cases if e["neutral_steer_gains"]), None))
+    neutral = source["neutral_steer_gains"] if source else None
+    paths = []
+    for key, name in zip(_GAINS, _gain_files(pct), strict=True):
+        fig, ax = plt.subplots(figsize=(7.0, 4.5))
+        _gain_panel(ax, cases, key, f"{_GAINS[key][1]}, front:rear {_split_label(pct)}",
+                    neutral)
+        paths.append(_save(plt, fig, out / name))
+    return paths
+
+
+def _handling_panel(ax: Any, cases: Sequence[dict[str, Any]], title: str) -> None:
+    for i, e in enumerate(cases):
+        rows = e["handling_linear"]
+        x, y = _points(rows, "ay_mps2", "steer_nonlinear_deg")
+        if x:
+            ax.plot(x, y, "o", color=f"C{i}", ms=3, label=f"{_name(e)}: nonlinear")
+        x, y = _points(rows, "ay_mps2", "steer_linear_deg")
+        if x:
+            ax.plot(x, y, "--", color=f"C{i}", lw=1.0, label=f"{_name(e)}: linear")
+        part = _value(e["linear_divergence_ay_mps2"])
+        if part is not None:
+            ax.axvline(part, color=f"C{i}", ls=":", lw=1.0)
+    _finish_axes(ax, "|ay| [m/s^2]", "road-wheel steer [deg] (into the turn)", title)
+
+
+def _plot_handling(plt: Any, out: Path, entries: Sequence[dict[str, Any]]) -> Path:
+    """One row per study: a panel per weight split (rigid), one panel (articulated)."""
+    rows = []
+    for study, cases in _studies(entries).items():
+        if any(e["articulated"] for e in cases):
+            rows.append([(study, cases)])
+        else:
+            rows.append([(f"{study}, {_split_label(pct)}", group)
+                         for pct, group in _group(cases, _split_pct).items()])
+    ncols = max(len(r) for r in rows)
+    fig, axes = plt.subplots(len(rows), ncols, figsize=(5.0 * ncols, 4.2 * len(rows)),
+                             squeeze=False)
+    for row, ax_row in zip(rows, axes, strict=True):
+        for i, ax in enumerate(ax_row):
+            if i < len(row):
+                _handling_panel(ax, row[i][1], row[i][0])
+            else:
+                ax.set_visible(False)
+    fig.suptitle("handling diagram: nonlinear skid pad (markers) vs linear (dashed); "
+                 "dotted: where they differ by 10 %", fontsize=9)
+    return _save(plt, fig, out / HANDLING_FIGURE)
+
+
+def _plot_tractor_gains(plt: Any, out: Path, cases: Sequence[dict[str, Any]]) -> Path:
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    for ax, key in zip(axes, ("yaw_rate_gain_per_s", "sideslip_gain"), strict=True):
+        _gain_panel(ax, cases, key, f"tractor-semitrailer: {_GAINS[key][1]}")
+    return _save(plt, fig, out / TRACTOR_GAINS_FIGURE)
+
+
+def _plot_trailer_sway(plt: Any, out: Path, cases: Sequence[dict[str, Any]]) -> Path:
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    for i, e in enumerate(cases):
+        sway = e["trailer_sway"] or {}
+        for ax, key in zip(axes, ("zeta", "wn_rad_s"), strict=True):
+            x, y = _points(sway.get("damping"), "speed_kph", key)
+            if x:
+                ax.plot(x, y, ".-", color=f"C{i}", label=_name(e))
+        critical = _value(sway.get("critical_speed_kph"))
+        if critical is not None:
+            axes[0].axvline(critical, color=f"C{i}", ls=":", lw=1.0,
+                            label=f"{e['case']}: critical {critical:.0f} km/h")
+    _finish_axes(axes[0], "speed [km/h]", "damping ratio zeta [-]", "trailer sway: damping")
+    _finish_axes(axes[1], "speed [km/h]", "natural frequency wn [rad/s]",
+                 "trailer sway: natural frequency")
+    return _save(plt, fig, out / TRAILER_SWAY_FIGURE)
+
+
+def _locus_panel(ax: Any, cases: Sequence[dict[str, Any]], title: str) -> None:
+    """Eigenvalues at the listed speeds: colour per case, marker per mode, size by speed.
+
+    Markers only: which eigenvalue continues which from one speed to the next is not known
+    (two real roots of a mode may meet and become a pair), so no lines join them.
+    """
+    for i, e in enumerate(cases):
+        by_mode: dict[str, list[tuple[float, float, float]]] = {}
+        for point in e["eigenvalues"] or []:
+            speed = _value(point["speed_kph"])
+            for m in point["modes"] or []:
+                re, im = _value(m["real"]), _value(m["imag"])
+                if speed is not None and re is not None and im is not None:
+                    by_mode.setdefault(str(m["mode"]), []).append((speed, re, im))
+        top = max((p[0] for pts in by_mode.values() for p in pts), default=0.0) or 1.0
+        for mode, pts in by_mode.items():
+            ax.scatter([p[1] for p in pts], [p[2] for p in pts],
+                       s=[4.0 + 36.0 * max(p[0], 0.0) / top for p in pts], color=f"C{i}",
+                       marker=_MODE_MARKERS.get(mode, "x"), alpha=0.7,
+                       label=f"{e['case']}: {mode}")
+    ax.axvline(0.0, color="k", lw=0.6)
+    _finish_axes(ax, "real part [1/s]", "imaginary part [rad/s]", title)
+
+
+def _plot_eigenvalues(plt: Any, out: Path, entries: Sequence[dict[str, Any]]) -> Path:
+    studies = _studies(entries)
+    fig, axes = plt.subplots(1, len(studies), figsize=(6.0 * len(studies), 4.8),
+                             squeeze=False)
+    for ax, (study, cases) in zip(axes[0], studies.items(), strict=True):
+        _locus_panel(ax, cases, f"{study}: straight running (larger = faster)")
+    return _save(plt, fig, out / EIGENVALUE_FIGURE)
+
+
+def _plot_tire_curves(plt: Any, out: Path, tire_curves: dict[str, dict[str, Any]]) -> Path:
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    for label, c in tire_curves.items():
+        fz = _value(c["fz_N"])
+        name = label if c["preset"] in label else f"{label} ({c['preset']})"
+        name += f", Fz = {fz:.0f} N" if fz is not None else ""
+        curve = [{"alpha": a, "fy": fy, "mz": mz} for a, fy, mz in
+                 zip(c["alpha_deg"] or [], c["fy_N"] or [], c["mz_Nm"] or [], strict=False)]
+        ax1.plot(*_points(curve, "alpha", "fy"), label=name)
+        ax2.plot(*_points(curve, "alpha", "mz"), label=name)
+    out_path = out / TIRE_CURVES_FIGURE
+    _finish_tire_axes(plt, fig, ax1, ax2, "tire curves at the static load per tire", out_path)
+    return out_path
+
+
+def write_default_report(out: Path, entries: list[dict], tire_curves: dict[str, dict],
+                         title: str = "Default study", description: str = "",
+                         plots: bool = True) -> list[Path]:
+    """Write the default study's report into ``out`` (created).
+
+    Parameters
+    ----------
+    out : Path
+        Output folder.
+    entries : list of dict
+        One per case: the keys of :func:`vehicle.report.case_summary` and of the linear
+        analysis (``study``, ``articulated``, ``rear_tire``, ``weight_split_front``,
+        ``cornering_stiffness_N_per_rad``, ``stability_factor_s2_per_m2``, gains, eigenvalues,
+        ...); any number may be None.
+    tire_curves : dict
+        ``{label: {"preset", "fz_N" [N], "alpha_deg" [deg], "fy_N" [N], "mz_Nm" [N m]}}``.
+    title, description : str
+        Heading and introduction of ``summary.md``.
+    plots : bool
+        Write the PNG figures.
+
+    Returns
+    -------
+    list of Path
+        The files written: ``summary.json``, ``summary.md`` and the figures.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    entries = json_safe(list(entries))
+    figures: list[Path] = []
+    if plots and (entries or tire_curves):
+        plt = _pyplot()
+        for pct, cases in _rigid_splits(entries).items():
+            figures += _plot_split_gains(plt, out, pct, cases)
+        articulated = [e for e in entries if e["articulated"]]
+        if entries:
+            figures.append(_plot_handling(plt, out, entries))
+        if articulated:
+            figures += [_plot_tractor_gains(plt, out, articulated),
+                        _plot_trailer_sway(plt, out, articulated)]
+        if entries:
+            figures.append(_plot_eigenvalues(plt, out, entries))
+        if tire_curves:
+            figures.append(_plot_tire_curves(plt, out, tire_curves))
+    summary_json, summary_md = out / "summary.json", out / "summary.md"
+    summary_json.write_text(json.dumps(entries, indent=2, allow_nan=False), encoding="utf-8")
+    summary_md.write_text(_summary_md(title, description, entries, figures), encoding="utf-8")
+    return [summary_json, summary_md, *figures]
