@@ -30,6 +30,7 @@ from vehicle.params import (
     ScenarioError,
     Source,
     _q,
+    bundled_file,
     check_keys,
     check_quantity,
     parse_fields,
@@ -118,15 +119,7 @@ def parse_campaign(data: dict[str, Any], path: Path) -> Campaign:
 
 def campaign_path(name_or_path: str | Path) -> Path:
     """A bundled campaign name (``scenarios/campaigns/NAME.toml``, any case) or a path."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        return path
-    candidate = CAMPAIGN_DIR / f"{str(name_or_path).lower()}.toml"
-    if not candidate.is_file():
-        known = ", ".join(sorted(p.stem for p in CAMPAIGN_DIR.glob("*.toml")))
-        raise ScenarioError(f"unknown campaign {str(name_or_path)!r}; bundled campaigns: "
-                            f"{known}")
-    return candidate
+    return bundled_file(name_or_path, CAMPAIGN_DIR, "campaign", lower=True)
 
 
 def load_campaign(name_or_path: str | Path) -> Campaign:

@@ -437,16 +437,25 @@ def parse_vehicle(data: dict[str, Any], source: str, name: str) -> VehicleSpec:
                         f"'tractor_semitrailer'")
 
 
+def bundled_file(name_or_path: str | Path, folder: Path, kind: str,
+                 lower: bool = False) -> Path:
+    """A ``.toml`` path (or any existing path) as given, else ``folder/NAME.toml`` (``NAME``
+    lower-cased if ``lower``); ScenarioError listing the bundled ``kind`` files if none."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        return path
+    stem = str(name_or_path).lower() if lower else str(name_or_path)
+    candidate = folder / f"{stem}.toml"
+    if not candidate.is_file():
+        known = ", ".join(sorted(p.stem for p in folder.glob("*.toml"))) or "(none)"
+        raise ScenarioError(f"unknown {kind} {str(name_or_path)!r}; bundled {kind} files: "
+                            f"{known}")
+    return candidate
+
+
 def vehicle_path(name_or_path: str | Path) -> Path:
     """A bundled vehicle name (``scenarios/vehicles/NAME.toml``) or a path."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml":
-        return path
-    candidate = VEHICLE_DIR / f"{name_or_path}.toml"
-    if not candidate.is_file():
-        known = ", ".join(list_vehicles()) or "(none)"
-        raise ScenarioError(f"unknown vehicle {str(name_or_path)!r}; bundled vehicles: {known}")
-    return candidate
+    return bundled_file(name_or_path, VEHICLE_DIR, "vehicle")
 
 
 def list_vehicles() -> list[str]:

@@ -125,13 +125,17 @@ def summary_table(entries: Sequence[dict[str, Any]]) -> list[list[str]]:
     return rows
 
 
+def text_table(rows: Sequence[Sequence[str]]) -> str:
+    """Rows (header first) as an aligned plain-text table with a rule under the header."""
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+             for r in rows]
+    return "\n".join([lines[0], "  ".join("-" * w for w in widths), *lines[1:]])
+
+
 def terminal_table(entries: Sequence[dict[str, Any]]) -> str:
     """The summary as a plain-text table."""
-    rows = summary_table(entries)
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+    return text_table(summary_table(entries))
 
 
 def write_summary(out: Path, study_name: str, description: str, source: str,

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from fmu_tire.plots import _finish as _finish_tire_axes
-from vehicle.report import _fmt, _pyplot, json_safe
+from vehicle.report import _fmt, _pyplot, json_safe, text_table
 
 #: Thesis Figures 5.18-5.23 by front load share [%]: (side-slip gain, yaw-rate gain) files.
 THESIS_GAIN_FIGURES = {
@@ -198,10 +198,7 @@ def terminal_summary(entries: Sequence[dict[str, Any]]) -> str:
                      _fmt(_value(e["understeer_gradient_linear_deg_per_g"])),
                      _fmt(_value(e["understeer_gradient_deg_per_g"])), _speed(e),
                      _fmt(_value(e["limit_ay_mps2"])), e["outcome"]])
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
-             for r in rows]
-    return "\n".join([lines[0], "  ".join("-" * w for w in widths), *lines[1:]])
+    return text_table(rows)
 
 
 def _stiffness_md(cases: Sequence[dict[str, Any]]) -> list[str]:

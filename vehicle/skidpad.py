@@ -65,6 +65,7 @@ from vehicle.params import (
     VehicleSpec,
     _q,
     _s,
+    bundled_file,
     check_keys,
     check_quantity,
     check_tire_preset,
@@ -394,14 +395,7 @@ def parse_study(data: dict[str, Any], path: Path) -> Study:
 
 def study_path(name_or_path: str | Path) -> Path:
     """A bundled study name (``scenarios/studies/NAME.toml``) or a path."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        return path
-    candidate = STUDY_DIR / f"{name_or_path}.toml"
-    if not candidate.is_file():
-        known = ", ".join(sorted(p.stem for p in STUDY_DIR.glob("*.toml")))
-        raise ScenarioError(f"unknown study {str(name_or_path)!r}; bundled studies: {known}")
-    return candidate
+    return bundled_file(name_or_path, STUDY_DIR, "study")
 
 
 def load_study(name_or_path: str | Path) -> Study:
