@@ -16,6 +16,7 @@ each kind of saturation once.
 from __future__ import annotations
 
 import bisect
+import copy
 import json
 import math
 import time
@@ -148,6 +149,14 @@ class TireTable:
             self._fy_rows = self.fy.tolist()
             self._k_list = self.kappa.tolist()
         self._warned: set[str] = set()
+
+    def fresh_copy(self) -> TireTable:
+        """A shallow copy sharing the (never written) arrays, with its own empty warning
+        record: each user of a cached table is warned once on its own."""
+        mine = copy.copy(self)
+        mine.warnings = []
+        mine._warned = set()
+        return mine
 
     def _warn(self, key: str, text: str) -> None:
         if key not in self._warned:

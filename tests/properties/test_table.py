@@ -91,3 +91,19 @@ def test_table_slope_at_zero_is_exact(preset: str, model: str, lf: float) -> Non
     assert fy / eps == pytest.approx(float(t.cornering_stiffness(fz)), rel=1e-4)
     # Mz bends like (1 - psi)^3 with psi = eps/s_fs: 3 eps/s_fs ~ 1e-4 at light load
     assert mz / eps == pytest.approx(float(t.aligning_stiffness(fz)), rel=1e-3)
+
+
+def test_fresh_copies_warn_on_their_own() -> None:
+    """A cached table handed to two users (two FMU instances): each is told once about a
+    load above the table, and the shared original records nothing."""
+    base = table("truck-11r22.5", "physical")
+    first, second = base.fresh_copy(), base.fresh_copy()
+    fz = 10.0 * base.fz[-1]
+    for _ in range(3):
+        first.forces_scalar(0.05, 0.0, fz)
+    assert len(first.warnings) == 1 and "above the table" in first.warnings[0]
+    assert second.warnings == [] and base.warnings == []
+    second.forces_scalar(0.05, 0.0, fz)
+    assert len(second.warnings) == 1
+    np.testing.assert_array_equal(first.f, base.f)  # arrays shared, not copied
+    assert first.f is base.f
