@@ -160,7 +160,7 @@ def fmu_is_stale(fmu: Path) -> bool:
     if not fmu.is_file():
         return True
     sources = [REPO_ROOT / "build_fmu.py", *(REPO_ROOT / "fmu_tire").rglob("*.py"),
-               *(REPO_ROOT / "fmu_tire").rglob("*.toml")]
+               *(REPO_ROOT / "fmu_tire").rglob("*.toml"), *(REPO_ROOT / "fmu_tire").rglob("*.c")]
     newest = max((p.stat().st_mtime for p in sources if p.is_file()), default=0.0)
     return fmu.stat().st_mtime < newest
 
