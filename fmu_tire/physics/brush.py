@@ -190,9 +190,8 @@ def _sliding_stress(setup: BrushSetup, s: FloatArray, c: FloatArray, p: FloatArr
     if setup.tread.linear:
         q = p / c
         for _ in range(NEWTON_STEPS):
-            f = r + q * fr.sliding(r) - base
-            fp = 1.0 + q * fr.sliding_slope(r)
-            r = np.maximum(r - f / fp, 0.0)
+            mu, slope = fr.sliding_with_slope(r)
+            r = np.maximum(r - (r + q * mu - base) / (1.0 + q * slope), 0.0)
     else:
         for _ in range(NEWTON_STEPS + 4):  # fixed point; the tip deflection varies slowly
             r = np.maximum(base - setup.tread.deflection(fr.sliding(r) * p), 0.0)
@@ -299,17 +298,17 @@ def _solve(setup: BrushSetup, s: FloatArray, fz: FloatArray, c: FloatArray,
     hw = 0.5 * (bounds_hi - bounds_lo)
     t = (bounds_lo + hw)[..., None] + hw[..., None] * xt                # (N, m, 3, n_t)
     w_t = hw[..., None] * wt
-    is_adh = np.zeros(t.shape, dtype=bool)
-    is_adh[:, :, 1, :] = True
 
     e = (slice(None), slice(None), None, None)
     base = sN[..., None, None] * (h[e] * (1.0 + t) + d[e])              # s (x - x_e)
     p = pc[e] * (1.0 - t * t)
     c4 = cN[..., None, None]
-    tau_adh = setup.tread.stress(base, c4)
-    tau_sl = _sliding_stress(setup, sN[..., None, None], c4, p, base, r_ref[e],
-                             wN[..., None, None])
-    tau = np.where(is_adh, tau_adh, tau_sl)
+    # adhesion stress on the middle segment only, sliding stress on the two others
+    tau = np.empty_like(t)
+    tau[:, :, 1:2] = setup.tread.stress(base[:, :, 1:2], c4)
+    slide = [0, 2]
+    tau[:, :, slide] = _sliding_stress(setup, sN[..., None, None], c4, p[:, :, slide],
+                                       base[:, :, slide], r_ref[e], wN[..., None, None])
     # dA = (b/2) d eta * h dt ; both halves of the footprint
     area_w = (wN * w_eta * h)[e] * w_t                                   # (N, m, 3, n_t)
     F = np.sum(tau * area_w, axis=(1, 2, 3))

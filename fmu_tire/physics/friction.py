@@ -59,3 +59,9 @@ class FrictionLaw:
     def sliding_slope(self, r: FloatArray) -> FloatArray:
         """d mu_slide / d r [1/m]."""
         return cold_hot_slope(r, self.mu_cold, self.mu_hot, self.r0)
+
+    def sliding_with_slope(self, r: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(sliding(r), sliding_slope(r))`` of the cold-hot law with one exponential."""
+        e = np.exp(-r / self.r0)
+        gap = self.mu_cold - self.mu_hot
+        return self.mu_hot + gap * e, (-gap / self.r0) * e
