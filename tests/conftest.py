@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 from fmu_tire import Tire, load_tire
 from fmu_tire.table import TireTable
 
 
-@lru_cache(maxsize=None)
+@cache
 def tire(name: str, model: str | None = None) -> Tire:
     return Tire(load_tire(name, model=model))
 
 
-@lru_cache(maxsize=None)
+@cache
 def table(name: str, model: str | None = None) -> TireTable:
     return TireTable.build(load_tire(name, model=model))

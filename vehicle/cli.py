@@ -3,6 +3,7 @@
     skidpad                      (the main job: skidpad study default)
     skidpad study [CAMPAIGN|STUDY] [--out DIR] [--tires fmu|table] [--fmu PATH] [--no-plots]
     skidpad run STUDY.toml [--out DIR] [--tires fmu|table] [--fmu PATH] [--no-plots]
+    skidpad sweep SWEEP.toml [--out DIR] [--workers N] [--scheduler ADDRESS] [--resume] ...
     skidpad list
 
 ``study`` runs a campaign (``scenarios/campaigns/NAME.toml``; default ``default``: the
@@ -10,6 +11,8 @@ thesis's truck dual vs WBS at three weight splits and the tractor-semitrailer) o
 study, every case simulated *and* linearised (:mod:`vehicle.handling`), into ``DIR``
 (default ``results/<campaign name>``): ``summary.json``, ``summary.md``, the figures of
 :mod:`vehicle.report_default` and, per study, the cases' CSV files and plots.
+
+``sweep`` runs a parameter sweep (:mod:`vehicle.sweep`) on a process pool or a Dask cluster.
 
 ``run`` simulates every case of a study (a path or a bundled study name) with a progress bar
 and writes ``DIR/summary.json``, ``DIR/summary.md``, CSV time histories and PNG plots
@@ -109,9 +112,11 @@ def _list(args: argparse.Namespace) -> int:
     from vehicle.campaign import CAMPAIGN_DIR
     from vehicle.params import list_vehicles
     from vehicle.skidpad import STUDY_DIR
+    from vehicle.sweep import SWEEP_DIR
 
     print("campaigns: " + ", ".join(sorted(p.stem for p in CAMPAIGN_DIR.glob("*.toml"))))
     print("studies: " + ", ".join(sorted(p.stem for p in STUDY_DIR.glob("*.toml"))))
+    print("sweeps: " + ", ".join(sorted(p.stem for p in SWEEP_DIR.glob("*.toml"))))
     print("vehicles: " + ", ".join(list_vehicles()))
     return 0
 
@@ -132,7 +137,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("study", help="study TOML file or bundled study name")
     _common_options(run, "results/<study name>")
     run.set_defaults(func=_run)
-    lst = sub.add_parser("list", help="list the bundled studies and vehicles")
+    from vehicle.sweep import add_sweep_parser
+
+    add_sweep_parser(sub)
+    lst = sub.add_parser("list", help="list the bundled campaigns, studies, sweeps and vehicles")
     lst.set_defaults(func=_list)
     return parser
 

@@ -4,7 +4,7 @@ bicycle (eqs. 5.24-5.26) and Table 5.5's neutral-steer shares."""
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -22,7 +22,7 @@ from vehicle.params import load_vehicle, replace_group
 from vehicle.tires import TableTires, TireGroup
 
 
-@lru_cache(maxsize=None)
+@cache
 def truck(rear: str, front_share: float):  # type: ignore[no-untyped-def]
     spec = load_vehicle("thesis-rigid-truck")
     if rear == "wbs":
