@@ -139,7 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
     from vehicle.sweep import add_sweep_parser
 
-    add_sweep_parser(sub)
+    _common_options(add_sweep_parser(sub), "results/sweeps/<sweep name>")
     lst = sub.add_parser("list", help="list the bundled campaigns, studies, sweeps and vehicles")
     lst.set_defaults(func=_list)
     return parser

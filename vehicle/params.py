@@ -453,6 +453,27 @@ def bundled_file(name_or_path: str | Path, folder: Path, kind: str,
     return candidate
 
 
+def find_referenced_file(name: str, base_dir: Path, sibling: str, bundled: Path, kind: str,
+                         where: str) -> Path:
+    """A file one scenario file names (a study's vehicle, a sweep's study): a ``.toml`` path
+    (relative to ``base_dir``, the referring file's folder), else ``NAME.toml`` in the
+    referring folder's sibling ``sibling/`` folder, then in ``bundled``. ScenarioError
+    naming ``where``, the key ``kind`` and the folders looked in."""
+    if name.endswith(".toml"):
+        path = Path(name) if Path(name).is_absolute() else base_dir / name
+        if not path.is_file():
+            raise ScenarioError(f"{where}: {kind} = {name!r}: no such file {path}")
+        return path
+    folders = list(dict.fromkeys([base_dir.parent / sibling, bundled]))
+    for folder in folders:
+        if (folder / f"{name}.toml").is_file():
+            return folder / f"{name}.toml"
+    known = sorted({p.stem for f in folders for p in f.glob("*.toml")})
+    raise ScenarioError(f"{where}: {kind} = {name!r}: unknown {kind} (looked in "
+                        f"{', '.join(str(f) for f in folders)}); known: "
+                        f"{', '.join(known) or '(none)'}")
+
+
 def vehicle_path(name_or_path: str | Path) -> Path:
     """A bundled vehicle name (``scenarios/vehicles/NAME.toml``) or a path."""
     return bundled_file(name_or_path, VEHICLE_DIR, "vehicle")

@@ -104,11 +104,12 @@ def case_summary(result: CaseResult) -> dict[str, Any]:
     return json_safe(entry)
 
 
-def _fmt(value: Any, digits: int = 2) -> str:
+def _fmt(value: Any, digits: int = 2, spec: str = "f") -> str:
+    """A table cell: ``-`` for None, floats with ``digits`` in format ``spec`` (f, g, e)."""
     if value is None:
         return "-"
     if isinstance(value, float):
-        return f"{value:.{digits}f}"
+        return f"{value:.{digits}{spec}}"
     return str(value)
 
 
@@ -203,6 +204,14 @@ def trajectories(result: CaseResult) -> dict[str, tuple[np.ndarray, np.ndarray]]
     return paths
 
 
+def save_figure(fig: Any, path: Path) -> Path:
+    """Lay out, write (PNG, 100 dpi) and close a figure; the path."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    _pyplot().close(fig)
+    return path
+
+
 def _pyplot() -> Any:
     import matplotlib
 
@@ -230,11 +239,7 @@ def plot_history(out: Path, result: CaseResult) -> Path:
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"{result.case.name}: {result.outcome}")
-    fig.tight_layout()
-    path = out / f"{result.case.name}_history.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / f"{result.case.name}_history.png")
 
 
 def plot_trajectory(out: Path, result: CaseResult) -> Path:
@@ -255,11 +260,7 @@ def plot_trajectory(out: Path, result: CaseResult) -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     ax.set_title(f"{result.case.name}: trajectory ({result.outcome})")
-    fig.tight_layout()
-    path = out / f"{result.case.name}_trajectory.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / f"{result.case.name}_trajectory.png")
 
 
 def plot_handling(out: Path, results: Sequence[CaseResult]) -> Path:
@@ -289,11 +290,7 @@ def plot_handling(out: Path, results: Sequence[CaseResult]) -> Path:
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, loc="best")
     fig.suptitle(f"{results[0].study.name}: handling diagram" if results else "handling")
-    fig.tight_layout()
-    path = out / "handling_diagram.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "handling_diagram.png")
 
 
 def write_case_files(out: Path, result: CaseResult, plots: bool = True) -> list[Path]:

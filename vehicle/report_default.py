@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from fmu_tire.plots import _finish as _finish_tire_axes
-from vehicle.report import _fmt, _pyplot, json_safe, text_table
+from vehicle.report import _fmt, _pyplot, json_safe, save_figure, text_table
 
 #: Thesis Figures 5.18-5.23 by front load share [%]: (side-slip gain, yaw-rate gain) files.
 THESIS_GAIN_FIGURES = {
@@ -357,13 +357,6 @@ def _finish_axes(ax: Any, xlabel: str, ylabel: str, title: str) -> None:
         ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center")
 
 
-def _save(plt: Any, fig: Any, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
-
-
 def _gain_panel(ax: Any, cases: Sequence[dict[str, Any]], key: str, title: str,
                 neutral: Sequence[dict[str, Any]] | None = None) -> None:
     """Gain ``key`` against speed: linear lines, nonlinear markers, neutral-steer line."""
@@ -391,7 +384,7 @@ def _plot_split_gains(plt: Any, out: Path, pct: int, cases: Sequence[dict[str, A
         fig, ax = plt.subplots(figsize=(7.0, 4.5))
         _gain_panel(ax, cases, key, f"{_GAINS[key][1]}, front:rear {_split_label(pct)}",
                     neutral)
-        paths.append(_save(plt, fig, out / name))
+        paths.append(save_figure(fig, out / name))
     return paths
 
 
@@ -430,14 +423,14 @@ def _plot_handling(plt: Any, out: Path, entries: Sequence[dict[str, Any]]) -> Pa
                 ax.set_visible(False)
     fig.suptitle("handling diagram: nonlinear skid pad (markers) vs linear (dashed); "
                  "dotted: where they differ by 10 %", fontsize=9)
-    return _save(plt, fig, out / HANDLING_FIGURE)
+    return save_figure(fig, out / HANDLING_FIGURE)
 
 
 def _plot_tractor_gains(plt: Any, out: Path, cases: Sequence[dict[str, Any]]) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
     for ax, key in zip(axes, ("yaw_rate_gain_per_s", "sideslip_gain"), strict=True):
         _gain_panel(ax, cases, key, f"tractor-semitrailer: {_GAINS[key][1]}")
-    return _save(plt, fig, out / TRACTOR_GAINS_FIGURE)
+    return save_figure(fig, out / TRACTOR_GAINS_FIGURE)
 
 
 def _plot_trailer_sway(plt: Any, out: Path, cases: Sequence[dict[str, Any]]) -> Path:
@@ -455,7 +448,7 @@ def _plot_trailer_sway(plt: Any, out: Path, cases: Sequence[dict[str, Any]]) -> 
     _finish_axes(axes[0], "speed [km/h]", "damping ratio zeta [-]", "trailer sway: damping")
     _finish_axes(axes[1], "speed [km/h]", "natural frequency wn [rad/s]",
                  "trailer sway: natural frequency")
-    return _save(plt, fig, out / TRAILER_SWAY_FIGURE)
+    return save_figure(fig, out / TRAILER_SWAY_FIGURE)
 
 
 def _locus_panel(ax: Any, cases: Sequence[dict[str, Any]], title: str) -> None:
@@ -488,7 +481,7 @@ def _plot_eigenvalues(plt: Any, out: Path, entries: Sequence[dict[str, Any]]) ->
                              squeeze=False)
     for ax, (study, cases) in zip(axes[0], studies.items(), strict=True):
         _locus_panel(ax, cases, f"{study}: straight running (larger = faster)")
-    return _save(plt, fig, out / EIGENVALUE_FIGURE)
+    return save_figure(fig, out / EIGENVALUE_FIGURE)
 
 
 def _plot_tire_curves(plt: Any, out: Path, tire_curves: dict[str, dict[str, Any]]) -> Path:

@@ -19,7 +19,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from vehicle.report import _pyplot
+from vehicle.report import _fmt as report_fmt
+from vehicle.report import _pyplot, save_figure
 from vehicle.sweep import (
     FAILED,
     NEUTRAL_KEY,
@@ -233,11 +234,7 @@ def write_metadata(out: Path, sweep: Sweep, points: Sequence[Point],
 
 
 def _fmt(value: Any, digits: int = 4) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    return str(value)
+    return report_fmt(value, digits, "g")
 
 
 def span(pair: Sequence[Any] | None) -> str:
@@ -380,11 +377,7 @@ def plot_metric(out: Path, sweep: Sweep, rows: Sequence[Mapping[str, Any]], metr
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="best")
     ax.set_title(f"{sweep.name}: {metric}")
-    fig.tight_layout()
-    path = out / f"line_{metric}.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / f"line_{metric}.png")
 
 
 def plot_heatmap(out: Path, sweep: Sweep, rows: Sequence[Mapping[str, Any]], metric: str,
@@ -429,11 +422,7 @@ def plot_heatmap(out: Path, sweep: Sweep, rows: Sequence[Mapping[str, Any]], met
     ax.set_xlabel(_label(px))
     ax.set_ylabel(_label(py))
     ax.set_title(f"{sweep.name}, {case}: {metric}")
-    fig.tight_layout()
-    path = out / f"heatmap_{metric}_{case}.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / f"heatmap_{metric}_{case}.png")
 
 
 def write_plots(out: Path, sweep: Sweep, rows: Sequence[Mapping[str, Any]],

@@ -69,6 +69,7 @@ from vehicle.params import (
     check_keys,
     check_quantity,
     check_tire_preset,
+    find_referenced_file,
     load_vehicle,
     parse_fields,
     parse_source,
@@ -279,19 +280,7 @@ def _check_sampling(proc: Procedure, sim: Simulation, where: str) -> None:
 def _find_vehicle(name: str, study_dir: Path, where: str) -> Path:
     """A case's vehicle: a ``.toml`` path (relative to the study file), else a name looked up
     in the study's sibling ``vehicles/`` folder, then among the bundled vehicles."""
-    if name.endswith(".toml"):
-        path = Path(name) if Path(name).is_absolute() else study_dir / name
-        if not path.is_file():
-            raise ScenarioError(f"{where}: vehicle = {name!r}: no such file {path}")
-        return path
-    folders = list(dict.fromkeys([study_dir.parent / "vehicles", VEHICLE_DIR]))
-    for folder in folders:
-        if (folder / f"{name}.toml").is_file():
-            return folder / f"{name}.toml"
-    known = sorted({p.stem for f in folders for p in f.glob("*.toml")})
-    raise ScenarioError(f"{where}: vehicle = {name!r}: unknown vehicle (looked in "
-                        f"{', '.join(str(f) for f in folders)}); known: "
-                        f"{', '.join(known) or '(none)'}")
+    return find_referenced_file(name, study_dir, "vehicles", VEHICLE_DIR, "vehicle", where)
 
 
 def _parse_case(table: Any, where: str, study_dir: Path) -> Case:

@@ -153,6 +153,7 @@ from vehicle.params import (
     check_quantity,
     check_rigid,
     check_tire_preset,
+    find_referenced_file,
     parse_source,
     read_toml,
     replace_group,
@@ -512,19 +513,7 @@ def _flatten(table: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
 def _find_study(name: str, sweep_dir: Path, where: str) -> Path:
     """The base study: a ``.toml`` path relative to the sweep file, else a name in the sweep
     file's sibling ``studies/`` folder, then among the bundled studies."""
-    if name.endswith(".toml"):
-        path = Path(name) if Path(name).is_absolute() else sweep_dir / name
-        if not path.is_file():
-            raise ScenarioError(f"{where}: study = {name!r}: no such file {path}")
-        return path
-    folders = list(dict.fromkeys([sweep_dir.parent / "studies", STUDY_DIR]))
-    for folder in folders:
-        if (folder / f"{name}.toml").is_file():
-            return folder / f"{name}.toml"
-    known = sorted({p.stem for f in folders for p in f.glob("*.toml")})
-    raise ScenarioError(f"{where}: study = {name!r}: unknown study (looked in "
-                        f"{', '.join(str(f) for f in folders)}); known: "
-                        f"{', '.join(known) or '(none)'}")
+    return find_referenced_file(name, sweep_dir, "studies", STUDY_DIR, "study", where)
 
 
 def parse_sweep(data: dict[str, Any], path: Path) -> Sweep:
@@ -1230,9 +1219,9 @@ def run_sweep(sweep: Sweep, out: Path, *, workers: int | None = None,
 
 
 def _add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The sweep's own options; ``--out``, ``--tires``, ``--fmu``, ``--no-plots`` and
+    ``--quiet`` are the command line's common options (:mod:`vehicle.cli`)."""
     parser.add_argument("sweep", help="sweep TOML file or bundled sweep name")
-    parser.add_argument("--out", type=Path, default=None,
-                        help="output folder (default: results/sweeps/<sweep name>)")
     parser.add_argument("--workers", type=int, default=None,
                         help="local worker processes (default: CPU count; 0: serial in this "
                              "process)")
@@ -1245,12 +1234,6 @@ def _add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --resume (implied): also re-run the failed points")
     parser.add_argument("--overwrite", action="store_true",
                         help="discard an existing OUT/points.jsonl and start again")
-    parser.add_argument("--tires", choices=("fmu", "table"), default="fmu",
-                        help="tire forces from the FMU (default) or the in-process table")
-    parser.add_argument("--fmu", type=Path, default=None,
-                        help="tire FMU (default: dist/BrushTire.fmu, built if missing)")
-    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar or report")
 
 
 def sweep_command(args: argparse.Namespace) -> int:
@@ -1314,21 +1297,10 @@ def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m vehicle.sweep SWEEP.toml [options]`` (the same as ``skidpad sweep``)."""
-    from fmu_tire.params import ParameterError
-    from vehicle.tires import TireError
+    """``python -m vehicle.sweep SWEEP.toml [options]``: the same as ``skidpad sweep``."""
+    from vehicle.cli import main as cli_main
 
-    parser = argparse.ArgumentParser(prog="python -m vehicle.sweep",
-                                     description="Run a parameter sweep over a study.")
-    _add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return sweep_command(args)
-    except (ScenarioError, ParameterError, TireError, OSError) as exc:
-        print(f"skidpad sweep: error: {exc}", file=sys.stderr)
-        return EXIT_ERROR
-    except KeyboardInterrupt:
-        return 130
+    return cli_main(["sweep", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

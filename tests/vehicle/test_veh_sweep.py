@@ -4,7 +4,6 @@ without running a point twice, and the neutral-steer crossing against the linear
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import os
@@ -16,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from vehicle.cli import build_parser
 from vehicle.params import ScenarioError, front_share
 from vehicle.report_sweep import zero_crossings
 from vehicle.skidpad import STUDY_DIR, load_study
@@ -25,7 +25,6 @@ from vehicle.sweep import (
     POINTS_FILE,
     RESULTS_CSV,
     SWEEP_JSON,
-    add_sweep_parser,
     apply_parameters,
     load_sweep,
     point_id,
@@ -291,8 +290,7 @@ def test_dask_local_cluster_gives_the_same_numbers(reference, tiny, tmp_path, fm
 def test_a_point_that_raises_is_recorded_and_the_rest_finish(tmp_path):
     # rear group at the front axle: a valid value, an invalid vehicle at run time
     path = write_sweep(tmp_path, '"axles.rear.position_m" = [5.5, 0.0]\n')
-    parser = argparse.ArgumentParser()
-    add_sweep_parser(parser.add_subparsers(dest="command"))
+    parser = build_parser()  # the skidpad command line
     out = tmp_path / "out"
     args = parser.parse_args(["sweep", str(path), "--out", str(out), "--workers", "0",
                               "--tires", "table", "--quiet", "--no-plots"])
