@@ -323,8 +323,11 @@ def _cornering_steps(vp: Any, speed: float) -> np.ndarray:
 
 
 def linearize(vp: Any, tires: Any, speed: float, steer: float = 0.0,
-              eps: float = 1e-6) -> LinearPoint:
-    """Linearise at straight running (steer = 0) or at a steady turn with ``steer`` [rad].
+              eps: float = 1e-6, *, ay: float | None = None,
+              radius: float | None = None) -> LinearPoint:
+    """Linearise at straight running (steer = 0) or at a steady turn with ``steer`` [rad] --
+    or with the steer that gives lateral acceleration ``ay`` [m/s^2] or centre-of-gravity
+    path radius ``radius`` [m] (:func:`steer_for`).
 
     The operating point comes from :func:`control.find_operating_point` (steady state with the
     given steer, from the kinematic turn as the first guess).
@@ -338,6 +341,8 @@ def linearize(vp: Any, tires: Any, speed: float, steer: float = 0.0,
     therefore a central difference over about ``CORNERING_SLIP_STEP`` (0.01 rad) of slip,
     which spans several cells: within 1 % of the direct model there (a test checks it).
     """
+    if ay is not None or radius is not None:
+        steer = steer_for(vp, tires, speed, ay=ay, radius=radius)
     sys = lateral_system(vp, tires, speed)
     x0 = _guess(vp, speed, steer)
     if steer == 0.0:
@@ -365,6 +370,41 @@ def steady_state(vp: Any, tires: Any, speed: float, steer: float) -> dict[str, f
         raise RuntimeError(f"no steady state at {speed:.2f} m/s, steer {steer:.4f} rad: "
                            f"{op.result.message}")
     return dict(zip(sys.output_labels, (float(v) for v in op.outputs), strict=True))
+
+
+def steer_for(vp: Any, tires: Any, speed: float, *, ay: float | None = None,
+              radius: float | None = None) -> float:
+    """Road-wheel steer [rad] of the nonlinear steady turn at forward speed ``speed`` [m/s]
+    with lateral acceleration ``ay`` [m/s^2] (body frame; ``u r`` in a steady turn) or with the
+    centre of gravity on a circle of ``radius`` [m] (``R = |v_cg| / r``), by
+    :func:`control.find_operating_point` with that output fixed and the steer free (the
+    first guess from the straight-running linear gains). Signs: positive = left turn.
+    """
+    if (ay is None) == (radius is None):
+        raise ValueError("give exactly one of ay and radius")
+    sys = lateral_system(vp, tires, speed)
+    gains = linearize(vp, tires, speed).dc_gain()
+    if ay is not None:
+        target, index, guess = float(ay), 2, float(ay) / gains[2]
+    else:
+        assert radius is not None
+        target, index = speed / float(radius), 0
+        guess = target / gains[0]
+    steer = guess
+    for _ in range(4 if radius is not None else 1):  # radius: r = |v_cg|/R, v_cg from the last
+        outputs = np.zeros(sys.noutputs)
+        outputs[index] = target
+        op = control.find_operating_point(sys, _guess(vp, speed, steer), [steer],
+                                          outputs=outputs, input_indices=[],
+                                          output_indices=[index])
+        if not op.result.success:
+            what = f"ay = {ay:g} m/s^2" if ay is not None else f"radius = {radius:g} m"
+            raise RuntimeError(f"no steady turn at {speed:.2f} m/s with {what}: "
+                               f"{op.result.message}")
+        steer = float(op.inputs[0])
+        if radius is not None:
+            target = math.hypot(speed, float(op.states[0])) / float(radius)
+    return steer
 
 
 def stability_factor(lp: LinearPoint, wheelbase: float) -> float:

@@ -231,3 +231,53 @@ def test_neutral_steer_share_matches_the_power_law_closed_form(table_tires, rear
     sf, lp = straight_sf(vp, tires, 60 * KPH)
     assert abs(sf) < 1e-7
     assert stability_factor(lp, vp.wheelbase) == sf
+
+
+@pytest.mark.parametrize(("study", "name"), [(TRUCK, "wbs-20-80"), (TRACTOR, "wbs")])
+def test_steady_turn_by_lateral_acceleration_and_radius(table_tires, study, name):
+    """find_operating_point with the steer free: the turn has the asked ay, or the centre of
+    gravity on the asked circle (R = |v_cg| / r)."""
+    from vehicle.linear import steer_for
+
+    c, vp = model_of(study.name, name)
+    tires, _ = table_tires.get(c.tire_groups)
+    v = 50.0 * KPH
+    nl = steady_state(vp, tires, v, steer_for(vp, tires, v, ay=3.0))
+    assert nl["ay"] == pytest.approx(3.0, rel=1e-9)
+    nl = steady_state(vp, tires, v, steer_for(vp, tires, v, radius=100.0))
+    assert math.hypot(v, v * math.tan(nl["sideslip"])) / nl["yaw_rate"] == pytest.approx(
+        100.0, rel=1e-7)
+    lp = linearize(vp, tires, v, radius=100.0)
+    assert lp.stable and lp.state[1] == pytest.approx(nl["yaw_rate"], rel=1e-9)
+    with pytest.raises(ValueError, match="exactly one"):
+        steer_for(vp, tires, v)
+
+
+def test_skid_pad_steer_converges_to_the_steady_turn_as_the_ramp_slows(table_tires):
+    """The co-simulated 100 m skid pad (driver, continuous speed ramp) against the root-finder's
+    steady turn of the nonlinear model on the same circle at the same speed: on the standard
+    150 s ramp the skid pad steers 1.3-2 % more (up to 0.45 g), and half that on a ramp twice
+    as slow -- a quasi-steady error first order in the acceleration (the yaw acceleration
+    J a/R above all), not a model difference."""
+    import dataclasses
+
+    from vehicle.linear import steer_for
+    from vehicle.skidpad import run_case
+
+    c, vp = model_of(TRUCK.name, "dual-20-80")
+    tires = table_tires.provider(c.tire_groups)
+    excess = {}
+    for ramp in (150.0, 300.0):
+        study = dataclasses.replace(
+            TRUCK, procedure=dataclasses.replace(TRUCK.procedure, ramp_s=ramp),
+            simulation=dataclasses.replace(TRUCK.simulation,
+                                           sample_interval_s=2.0 * ramp / 150.0))
+        points = run_case(study, c, table_tires).points
+        excess[ramp] = []
+        for target in (30.0, 55.0, 75.0):
+            p = min(points, key=lambda q, t=target: abs(q["speed_kph"] - t))
+            steady = steer_for(vp, tires, p["speed_kph"] * KPH, radius=p["path_radius_m"])
+            excess[ramp].append(math.radians(p["steer_deg"]) / steady - 1.0)
+    assert all(0.0 < e < 0.02 for e in excess[150.0]), excess
+    for fast, slow in zip(excess[150.0], excess[300.0], strict=True):
+        assert fast / slow == pytest.approx(2.0, rel=0.1), excess
