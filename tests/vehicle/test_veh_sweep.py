@@ -423,3 +423,11 @@ def test_study_file_of_the_example_loads():
     study = load_study("truck-rigid-skidpad-short")
     assert [c.name for c in study.cases] == ["dual-20-80", "wbs-20-80"]
     assert study.duration_s == pytest.approx(65.0)
+
+
+def test_tractor_example_sweep_is_a_two_parameter_factorial():
+    sweep = load_sweep("tractor-fifth-wheel")
+    assert [p.key for p in sweep.parameters] == ["vehicle.hitch_position_m", "trailer.mass_kg"]
+    assert sweep.parameters[0].values == tuple(round(3.0 + 0.1 * i, 1) for i in range(9))
+    points = sweep.points()
+    assert len(points) == 9 * 3 * 2 and {p.case for p in points} == {"dual", "wbs"}
