@@ -19,6 +19,8 @@ keys of the skid-pad summary (:func:`vehicle.report.case_summary`) and
   tire model's load-dependent stiffness (rigid vehicles; root search moving the centre of
   gravity), ``neutral_steer_front_share_fixed_stiffness``: ``C_f / (C_f + C_r)`` with the
   stiffnesses at this case's loads (the thesis's Table 5.5 reading);
+  ``neutral_steer_hitch_position_m``: for a tractor-semitrailer, the fifth-wheel position
+  behind the steer axle at which SF = 0 (root search, loads by statics; else null);
 - ``eigenvalues``: ``[{speed_kph, modes: [{real, imag, wn_rad_s, zeta, mode}]}]`` at
   ``eigen_speeds_kph``;
 - ``yaw_rate_gain_per_s`` [1/s] and ``sideslip_gain`` [-]: ``[{speed_kph, linear,
@@ -59,7 +61,13 @@ from vehicle.linear import (
 )
 from vehicle.models import single_track, tractor_semitrailer
 from vehicle.models.single_track import SingleTrackParams
-from vehicle.params import GRAVITY, RigidVehicleSpec, with_front_share
+from vehicle.params import (
+    GRAVITY,
+    RigidVehicleSpec,
+    TractorSemitrailerSpec,
+    VehicleSpec,
+    with_front_share,
+)
 from vehicle.skidpad import KPH, Case, CaseResult, Study, TireCache, build_model, run_case
 
 #: Slip angle of the symmetric difference for the cornering stiffness [rad].
@@ -147,6 +155,27 @@ def neutral_steer_share(spec: RigidVehicleSpec, study: Study, tires: Any,
     return float(brentq(sf, lo, hi, xtol=1e-6))
 
 
+def neutral_steer_hitch(spec: TractorSemitrailerSpec, study: Study, tires: Any,
+                        settings: AnalysisSettings) -> float | None:
+    """Fifth-wheel position [m behind the steer axle] at which the tractor-semitrailer's
+    linearised SF = 0 (the axle loads follow by statics; masses, inertias and tires stay).
+    Searched within 40 % of the tractor wheelbase either side of the drive group (where the
+    tables' load range holds); None if SF does not change sign there."""
+    steer_g, drive_g = sorted(spec.tractor.groups, key=lambda g: g.position_m)
+    wb = drive_g.position_m - steer_g.position_m
+    v = settings.reference_speed_kph * KPH
+
+    def sf(hitch: float) -> float:
+        _, vp = build_model(dataclasses.replace(spec, hitch_position_m=hitch), study.simulation)
+        return straight_sf(vp, tires, v)[0]
+
+    lo, hi = drive_g.position_m - 0.4 * wb, drive_g.position_m + 0.4 * wb
+    f_lo, f_hi = sf(lo), sf(hi)
+    if not (math.isfinite(f_lo) and math.isfinite(f_hi)) or f_lo * f_hi > 0.0:
+        return None
+    return float(brentq(sf, lo, hi, xtol=1e-5))
+
+
 def _interp(points: Sequence[dict[str, float]], speed_kph: float, key: str) -> float | None:
     """A nonlinear gain at a speed from the quasi-steady points (no extrapolation)."""
     rows = sorted((p["speed_kph"], p[key] / p["steer_deg"]) for p in points
@@ -200,7 +229,7 @@ def rear_tire(case: Case) -> str:
 
 
 def linear_entry(result: CaseResult, tires: Any, settings: AnalysisSettings,
-                 spec: RigidVehicleSpec | None = None) -> dict[str, Any]:
+                 spec: VehicleSpec | None = None) -> dict[str, Any]:
     """The linear-analysis keys of a case entry (module docstring) for a finished run."""
     vp, study = result.vehicle_params, result.study
     articulated = result.model is tractor_semitrailer
@@ -228,10 +257,14 @@ def linear_entry(result: CaseResult, tires: Any, settings: AnalysisSettings,
         bicycle = bicycle_from_model(vp, [stiff["per_group"][a.name] for a in vp.axles])
         entry["stability_factor_analytic_s2_per_m2"] = bicycle.stability_factor
         entry["neutral_steer_front_share"] = (
-            neutral_steer_share(spec, study, tires, settings) if spec is not None else None)
+            neutral_steer_share(spec, study, tires, settings)
+            if isinstance(spec, RigidVehicleSpec) else None)
     else:
         entry["stability_factor_analytic_s2_per_m2"] = None
         entry["neutral_steer_front_share"] = None
+    entry["neutral_steer_hitch_position_m"] = (
+        neutral_steer_hitch(spec, study, tires, settings)
+        if isinstance(spec, TractorSemitrailerSpec) else None)
     totals = stiff["axle_total"]
     entry["neutral_steer_front_share_fixed_stiffness"] = neutral_steer_front_share(
         totals["front"], totals["rear"])
@@ -299,7 +332,6 @@ def analyse(study: Study, case: Case, tires: TireCache,
     settings = settings or AnalysisSettings()
     result = run_case(study, case, tires, progress=progress)
     provider = tires.provider(case.tire_groups)
-    spec = case.vehicle if isinstance(case.vehicle, RigidVehicleSpec) else None
     entry = report.case_summary(result)
-    entry.update(report.json_safe(linear_entry(result, provider, settings, spec)))
+    entry.update(report.json_safe(linear_entry(result, provider, settings, case.vehicle)))
     return CaseAnalysis(result, entry)

@@ -262,13 +262,16 @@ def _sway_md(cases: Sequence[dict[str, Any]]) -> list[str]:
     critical, damping = [], []
     for e in cases:
         sway = e["trailer_sway"] or {}
-        critical.append([e["case"], _fmt(_value(sway.get("critical_speed_kph")), 1)])
+        critical.append([e["case"], _fmt(_value(sway.get("critical_speed_kph")), 1),
+                         _fmt(_value(e.get("neutral_steer_hitch_position_m")), 3)])
         damping += [[e["case"], _fmt(_value(d["speed_kph"]), 0), _fmt(_value(d["zeta"]), 3),
                      _fmt(_value(d["wn_rad_s"]), 2)] for d in sway.get("damping") or []]
     return (["### Trailer sway", "",
              "Critical speed: where the trailer-sway mode of straight running loses its "
-             "damping (- if not below the search limit).", ""]
-            + _md_table(["case", "critical speed [km/h]"], critical)
+             "damping (- if not below the search limit). Neutral-steer fifth wheel: the "
+             "hitch position behind the steer axle at which SF = 0 (loads by statics).", ""]
+            + _md_table(["case", "critical speed [km/h]", "neutral-steer fifth wheel [m]"],
+                        critical)
             + _md_table(["case", "speed [km/h]", "damping ratio [-]", "wn [rad/s]"], damping))
 
 

@@ -22,7 +22,7 @@ LINEAR_KEYS = ("weight_split_front", "cornering_stiffness_N_per_rad",
                "stability_factor_s2_per_m2", "characteristic_speed_kph", "critical_speed_kph",
                "understeer_gradient_linear_deg_per_g", "neutral_steer_front_share",
                "eigenvalues", "yaw_rate_gain_per_s", "sideslip_gain", "handling_linear",
-               "linear_divergence_ay_mps2", "trailer_sway")
+               "linear_divergence_ay_mps2", "trailer_sway", "neutral_steer_hitch_position_m")
 SKIDPAD_KEYS = ("case", "outcome", "understeer_gradient_deg_per_g", "limit_ay_mps2",
                 "steady_state")
 
@@ -105,6 +105,8 @@ def test_summary_has_the_issue_keys_and_consistent_numbers(campaign_out: Path):
         rigid["dual-20-80"]["neutral_steer_front_share"]
     tractor = [e for e in entries if e["articulated"]]
     assert all(e["trailer_sway"]["damping"] for e in tractor)
+    assert all(e["neutral_steer_hitch_position_m"] is None for e in rigid.values())
+    assert all(2.0 < e["neutral_steer_hitch_position_m"] < 5.5 for e in tractor)
 
 
 def test_summary_md_has_the_tables(campaign_out: Path):

@@ -281,3 +281,28 @@ def test_skid_pad_steer_converges_to_the_steady_turn_as_the_ramp_slows(table_tir
     assert all(0.0 < e < 0.02 for e in excess[150.0]), excess
     for fast, slow in zip(excess[150.0], excess[300.0], strict=True):
         assert fast / slow == pytest.approx(2.0, rel=0.1), excess
+
+
+def test_neutral_steer_fifth_wheel_position(table_tires):
+    """The tractor-semitrailer's neutral-steer fifth-wheel search: SF = 0 there, understeer
+    with the fifth wheel further forward (more load on the steer axle), and WBS tires need it
+    further forward than duals (they already take less understeer)."""
+    import dataclasses
+
+    from vehicle.handling import neutral_steer_hitch
+
+    found = {}
+    for name in ("dual", "wbs"):
+        c = case(TRACTOR, name)
+        tires, _ = table_tires.get(c.tire_groups)
+        hitch = neutral_steer_hitch(c.vehicle, TRACTOR, tires, AnalysisSettings())
+        assert hitch is not None
+        for dx, sign in ((0.0, 0), (-0.1, 1), (0.1, -1)):
+            spec = dataclasses.replace(c.vehicle, hitch_position_m=hitch + dx)
+            sf = straight_sf(build_model(spec, TRACTOR.simulation)[1], tires, 60 * KPH)[0]
+            if sign == 0:
+                assert abs(sf) < 1e-8
+            else:
+                assert sign * sf > 0
+        found[name] = hitch
+    assert found["wbs"] < found["dual"]
