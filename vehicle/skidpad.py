@@ -94,27 +94,35 @@ REFERENCE_POINTS = ("cg", "front_axle")
 
 
 @dataclass(frozen=True, kw_only=True)
-class ConstantRadius:
-    """Constant radius, slow speed ramp (ISO 4138 / ISO 14792 method 1)."""
+class OnCircle:
+    """Fields of the path-following procedures: the circle the driver holds."""
 
     radius_m: float = _q("m", "circle radius of the reference point", 5.0, 2000.0)
     direction: str = _s("turn direction", DIRECTIONS)
     reference_point: str = _s("point held on the circle", REFERENCE_POINTS)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpeedRamp:
+    """Fields of the procedures with a continuous speed ramp."""
+
     speed_start_kph: float = _q("km/h", "speed at the start of the ramp", 0.0, 200.0,
                                 lo_open=True)
     speed_end_kph: float = _q("km/h", "speed at the end of the ramp", 0.0, 250.0, lo_open=True)
     ramp_s: float = _q("s", "duration of the speed ramp", 0.0, 3600.0, lo_open=True)
 
+
+@dataclass(frozen=True, kw_only=True)
+class ConstantRadius(SpeedRamp, OnCircle):
+    """Constant radius, slow speed ramp (ISO 4138 / ISO 14792 method 1)."""
+
     kind = "constant_radius"
 
 
 @dataclass(frozen=True, kw_only=True)
-class ConstantRadiusSteps:
+class ConstantRadiusSteps(OnCircle):
     """Constant radius at discrete speeds."""
 
-    radius_m: float = _q("m", "circle radius of the reference point", 5.0, 2000.0)
-    direction: str = _s("turn direction", DIRECTIONS)
-    reference_point: str = _s("point held on the circle", REFERENCE_POINTS)
     speed_steps_kph: tuple[float, ...] = field(metadata={"unit": "km/h", "doc": "speeds"})
     hold_s: float = _q("s", "time each speed is held", 0.0, 600.0, lo_open=True)
     average_s: float = _q("s", "averaging window at the end of each hold", 0.0, 600.0,
@@ -126,15 +134,11 @@ class ConstantRadiusSteps:
 
 
 @dataclass(frozen=True, kw_only=True)
-class ConstantSteer:
+class ConstantSteer(SpeedRamp):
     """Constant road-wheel steer, speed ramp."""
 
     steer_deg: float = _q("deg", "road-wheel steer magnitude", 0.0, 45.0, lo_open=True)
     direction: str = _s("turn direction", DIRECTIONS)
-    speed_start_kph: float = _q("km/h", "speed at the start of the ramp", 0.0, 200.0,
-                                lo_open=True)
-    speed_end_kph: float = _q("km/h", "speed at the end of the ramp", 0.0, 250.0, lo_open=True)
-    ramp_s: float = _q("s", "duration of the speed ramp", 0.0, 3600.0, lo_open=True)
 
     kind = "constant_steer"
 
@@ -248,7 +252,7 @@ def _parse_procedure(table: Any, where: str) -> Procedure:
         if not isinstance(steps, list) or len(steps) < 2:
             raise ScenarioError(f"{where}: speed_steps_kph must be a list of at least two "
                                 f"speeds [km/h]")
-        f = next(f for f in dataclasses.fields(ConstantRadius) if f.name == "speed_start_kph")
+        f = next(f for f in dataclasses.fields(SpeedRamp) if f.name == "speed_start_kph")
         values = tuple(check_quantity(f, v, where, "speed_steps_kph") for v in steps)
         if any(b <= a for a, b in zip(values, values[1:], strict=False)):
             raise ScenarioError(f"{where}: speed_steps_kph must increase strictly")
@@ -258,7 +262,7 @@ def _parse_procedure(table: Any, where: str) -> Procedure:
         return ConstantRadiusSteps(speed_steps_kph=values, **kw)
     kw = parse_fields(cls, table, where)
     proc = cls(**kw)
-    if isinstance(proc, ConstantRadius | ConstantSteer) and \
+    if isinstance(proc, SpeedRamp) and \
             proc.speed_end_kph <= proc.speed_start_kph:
         raise ScenarioError(f"{where}: speed_end_kph = {proc.speed_end_kph:g} km/h must be > "
                             f"speed_start_kph = {proc.speed_start_kph:g} km/h")
@@ -370,7 +374,7 @@ def parse_study(data: dict[str, Any], path: Path) -> Study:
     names = [c.name for c in cases]
     if len(set(names)) != len(names):
         raise ScenarioError(f"{where}: case names must be unique, got {names}")
-    if isinstance(procedure, ConstantRadius | ConstantRadiusSteps):
+    if isinstance(procedure, OnCircle):
         for c in cases:
             model, vp = build_model(c.vehicle, simulation)
             ref_x = single_track.reference_x(vp, procedure.reference_point)
@@ -408,7 +412,7 @@ def build_model(spec: VehicleSpec, sim: Simulation) -> tuple[ModuleType, Any]:
 
 def procedure_duration(proc: Procedure, settle_s: float) -> float:
     """Simulated time of a procedure [s]."""
-    if isinstance(proc, ConstantRadius | ConstantSteer):
+    if isinstance(proc, SpeedRamp):
         return settle_s + proc.ramp_s
     if isinstance(proc, ConstantSpeed):
         return settle_s + proc.steer_end_deg / proc.steer_rate_deg_per_s
@@ -506,7 +510,7 @@ class _Setup:
         self._o_beta, self._o_speed = out["sideslip"], out["speed"]
         self._o_fzmin = out["min_side_load"]
         self.radius: float | None = None
-        if isinstance(proc, ConstantRadius | ConstantRadiusSteps):
+        if isinstance(proc, OnCircle):
             ref_x = single_track.reference_x(vp, proc.reference_point)
             if isinstance(proc, ConstantRadius):
                 v0 = proc.speed_start_kph * KPH

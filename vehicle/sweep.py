@@ -162,8 +162,7 @@ from vehicle.params import (
 from vehicle.skidpad import (
     STUDY_DIR,
     Case,
-    ConstantRadius,
-    ConstantRadiusSteps,
+    OnCircle,
     Study,
     TireCache,
     build_model,
@@ -427,7 +426,7 @@ def check_point_vehicle(spec: VehicleSpec, study: Study, where: str) -> None:
     else:
         check_articulated(spec, where)
     proc = study.procedure
-    if isinstance(proc, ConstantRadius | ConstantRadiusSteps):
+    if isinstance(proc, OnCircle):
         from vehicle.models import single_track
 
         _, vp = build_model(spec, study.simulation)
