@@ -269,9 +269,12 @@ def linear_entry(result: CaseResult, tires: Any, settings: AnalysisSettings,
     entry["neutral_steer_front_share_fixed_stiffness"] = neutral_steer_front_share(
         totals["front"], totals["rear"])
 
+    # one straight-running linearisation per listed speed (gains and eigenvalues share them)
+    straight = {kph: linearize(vp, tires, kph * KPH)
+                for kph in sorted({*settings.speeds_kph, *settings.eigen_speeds_kph})}
     yaw_gain, beta_gain, neutral, damping = [], [], [], []
     for kph in settings.speeds_kph:
-        lp = linearize(vp, tires, kph * KPH)
+        lp = straight[kph]
         gains = lp.dc_gain()
         yaw_gain.append({"speed_kph": kph, "linear": float(gains[0]),
                          "nonlinear": _interp(result.points, kph, "yaw_rate_dps")})
@@ -292,7 +295,7 @@ def linear_entry(result: CaseResult, tires: Any, settings: AnalysisSettings,
     entry["yaw_rate_gain_per_s"] = yaw_gain
     entry["sideslip_gain"] = beta_gain
     entry["neutral_steer_gains"] = neutral or None
-    entry["eigenvalues"] = [{"speed_kph": kph, "modes": linearize(vp, tires, kph * KPH).modes()}
+    entry["eigenvalues"] = [{"speed_kph": kph, "modes": straight[kph].modes()}
                             for kph in settings.eigen_speeds_kph]
     rows = handling_rows(result.points, vp, k_us)
     entry["handling_linear"] = rows
