@@ -31,8 +31,8 @@ from vehicle.params import (
     Source,
     _q,
     bundled_file,
+    check_increasing_list,
     check_keys,
-    check_quantity,
     parse_fields,
     parse_source,
     read_toml,
@@ -60,12 +60,7 @@ class Campaign:
 
 def _speed_list(value: Any, where: str, key: str) -> tuple[float, ...]:
     f = next(f for f in dataclasses.fields(_SpeedBounds) if f.name == "speed_kph")
-    if not isinstance(value, list) or not value:
-        raise ScenarioError(f"{where}: {key} must be a non-empty list of speeds [km/h]")
-    speeds = tuple(check_quantity(f, v, where, key) for v in value)
-    if any(b <= a for a, b in zip(speeds, speeds[1:], strict=False)):
-        raise ScenarioError(f"{where}: {key} must increase strictly")
-    return speeds
+    return check_increasing_list(f, value, where, key, "speeds")
 
 
 @dataclass(frozen=True, kw_only=True)

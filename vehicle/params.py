@@ -236,6 +236,19 @@ def check_quantity(f: dataclasses.Field, value: Any, where: str, key: str | None
     return value
 
 
+def check_increasing_list(f: dataclasses.Field, value: Any, where: str, key: str,
+                          what: str, at_least: int = 1) -> tuple[float, ...]:
+    """A TOML list of ``what`` (quantities of field ``f``, each bound-checked), strictly
+    increasing, with at least ``at_least`` entries (1 or 2)."""
+    if not isinstance(value, list) or len(value) < at_least:
+        size = "a non-empty list of" if at_least <= 1 else "a list of at least two"
+        raise ScenarioError(f"{where}: {key} must be {size} {what} [{f.metadata['unit']}]")
+    values = tuple(check_quantity(f, v, where, key) for v in value)
+    if any(b <= a for a, b in zip(values, values[1:], strict=False)):
+        raise ScenarioError(f"{where}: {key} must increase strictly")
+    return values
+
+
 def parse_fields(cls: type, table: dict[str, Any], where: str,
                  skip: tuple[str, ...] = ()) -> dict[str, Any]:
     """Parse a TOML table into keyword arguments of a flat dataclass, strictly.

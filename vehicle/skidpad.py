@@ -66,6 +66,7 @@ from vehicle.params import (
     _q,
     _s,
     bundled_file,
+    check_increasing_list,
     check_keys,
     check_quantity,
     check_tire_preset,
@@ -249,13 +250,9 @@ def _parse_procedure(table: Any, where: str) -> Procedure:
     if cls is ConstantRadiusSteps:
         steps = table.pop("speed_steps_kph", None)
         kw = parse_fields(cls, table, where, skip=("speed_steps_kph",))
-        if not isinstance(steps, list) or len(steps) < 2:
-            raise ScenarioError(f"{where}: speed_steps_kph must be a list of at least two "
-                                f"speeds [km/h]")
         f = next(f for f in dataclasses.fields(SpeedRamp) if f.name == "speed_start_kph")
-        values = tuple(check_quantity(f, v, where, "speed_steps_kph") for v in steps)
-        if any(b <= a for a, b in zip(values, values[1:], strict=False)):
-            raise ScenarioError(f"{where}: speed_steps_kph must increase strictly")
+        values = check_increasing_list(f, steps, where, "speed_steps_kph", "speeds",
+                                       at_least=2)
         if kw["average_s"] > kw["hold_s"]:
             raise ScenarioError(f"{where}: average_s = {kw['average_s']:g} s must be <= "
                                 f"hold_s = {kw['hold_s']:g} s")
