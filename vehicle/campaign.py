@@ -37,7 +37,7 @@ from vehicle.params import (
     parse_source,
     read_toml,
 )
-from vehicle.skidpad import Study, TireCache, load_study, parse_study, study_path
+from vehicle.skidpad import Study, TireCache, load_study, parse_study
 
 CAMPAIGN_DIR = SCENARIO_DIR / "campaigns"
 #: The campaign the ``skidpad`` command runs without arguments.
@@ -130,7 +130,7 @@ def load_campaign(name_or_path: str | Path) -> Campaign:
                         AnalysisSettings())
     data = read_toml(path)
     if "study" in data:  # a study file given by path
-        study = parse_study(data, study_path(path))
+        study = parse_study(data, path)
         return Campaign(study.name, study.description, study.path, study.source, (study,),
                         AnalysisSettings())
     return parse_campaign(data, path)
